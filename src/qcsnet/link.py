@@ -71,7 +71,8 @@ def atmospheric_transmittance(sin_elevation, zenith_transmittance):
     s = np.asarray(sin_elevation, dtype=float)
     out = np.zeros(np.shape(s))
     up = s > 0
-    out[up] = np.exp(np.log(zenith_transmittance) / s[up])
+    with np.errstate(over="ignore", under="ignore", divide="ignore"):
+        out[up] = np.exp(np.log(zenith_transmittance) / s[up])
     return out
 
 

@@ -59,7 +59,7 @@ def traces_dataset(rates: dict, t_s, stations, constellation, hardware):
     units = {"uplink_hz": "1/s", "downlink_hz": "1/s", "range_m": "m", "elevation_deg": "deg"}
     data = {k: (("satellite", "station", "time"), v, {"units": units[k]}) for k, v in rates.items()}
     ds = xr.Dataset(data, coords=coords)
-    ds["time"].attrs["units"] = "s since epoch"
+    ds["time"].attrs.update(long_name="time since epoch", units="s")
     ds.attrs.update({f"hardware_{k}": (str(v) if isinstance(v, str) else float(v))
                      for k, v in hardware.__dict__.items()})
     return ds

@@ -28,8 +28,9 @@ def time_grid_s(duration_s: float, step_s: float) -> np.ndarray:
 
 
 def iter_look_angles(constellation, stations, t_s, j2=False, rotation_rad_s=EARTH_ROTATION_RAD_S,
-                     chunk_samples=CHUNK_SAMPLES):
+                     chunk_samples=None):
     """Yield ``(time slice, range_m, sin_elevation)`` blocks of shape (T_chunk, S, G)."""
+    chunk_samples = chunk_samples or CHUNK_SAMPLES
     radius, inc, raan, u0, _ = constellation.elements()
     g = stations_ecef(stations)
     per_time = max(1, len(radius) * len(g))

@@ -1,0 +1,81 @@
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from qcsnet.hardware import LinkHardware
+from qcsnet.link import atmospheric_transmittance, diffraction_transmittance, gaussian_beam_radius_m, loss_db
+
+
+def test_far_field_limit():
+    # Far beyond the Rayleigh range w -> w0 L / L_R and eta -> 2 r^2 / w^2.
+    w0, lam, r, L = 0.04, 810e-9, 0.3, 2e6
+    lr = math.pi * w0**2 / lam
+    w = gaussian_beam_radius_m(L, w0, lam)
+    assert w == pytest.approx(w0 * L / lr, rel=1e-4)
+    assert diffraction_transmittance(L, w0, r, lam) == pytest.approx(2 * r**2 / w**2, rel=1e-3)
+
+
+def test_near_field_is_not_far_field():
+    # A 48 cm ground beam has L_R ~ 900 km: at 500 km the far-field shortcut is 5 dB off.
+    w0, lam, r, L = 0.48, 810e-9, 0.1, 500e3
+    lr = math.pi * w0**2 / lam
+    exact = diffraction_transmittance(L, w0, r, lam)
+    far = 2 * r**2 / (w0 * L / lr) ** 2
+    assert 10 * math.log10(far / exact) > 4.0
+
+
+def test_atmosphere_zenith_and_mask():
+    assert atmospheric_transmittance(1.0, 0.6) == pytest.approx(0.6)
+    assert atmospheric_transmittance(0.5, 0.6) == pytest.approx(0.36)
+    assert atmospheric_transmittance(-0.1, 0.6) == 0.0
+
+
+def test_losses_add_in_db():
+    hw = LinkHardware()
+    L, s = 800e3, math.sin(math.radians(40))
+    total = loss_db(hw.uplink_rate_hz(L, s), hw.source_rate_hz)
+    parts = (-10 * math.log10(diffraction_transmittance(L, hw.ground_waist_m, hw.satellite_radius_m, hw.wavelength_m))
+             - 10 * math.log10(atmospheric_transmittance(s, hw.zenith_transmittance))
+             - 10 * math.log10(hw.detector_product))
+    assert total == pytest.approx(parts, abs=1e-9)
+    assert -10 * math.log10(hw.detector_product) == pytest.approx(6.02, abs=0.01)  # the paper's ~6 dB
+
+
+def test_uplink_weaker_than_downlink_overhead():
+    hw = LinkHardware()
+    for L in (500e3, 1000e3, 1500e3):
+        assert hw.uplink_rate_hz(L, 1.0) < hw.downlink_rate_hz(L, 1.0)
+
+
+def test_below_mask_is_zero():
+    hw = LinkHardware(elevation_mask_deg=10)
+    assert hw.uplink_rate_hz(2e6, math.sin(math.radians(9.9))) == 0
+    assert hw.uplink_rate_hz(2e6, math.sin(math.radians(10.1))) > 0
+
+
+@settings(max_examples=200, deadline=None)
+@given(L1=st.floats(2e5, 5e7), L2=st.floats(2e5, 5e7), el=st.floats(11, 90),
+       reading=st.sampled_from(["radius", "diameter"]))
+def test_rate_never_rises_with_range(L1, L2, el, reading):
+    hw = LinkHardware(aperture_reading=reading)
+    s = math.sin(math.radians(el))
+    lo, hi = sorted((L1, L2))
+    assert hw.uplink_rate_hz(hi, s) <= hw.uplink_rate_hz(lo, s)
+    assert hw.downlink_rate_hz(hi, s) <= hw.downlink_rate_hz(lo, s)
+
+
+@settings(max_examples=100, deadline=None)
+@given(e1=st.floats(0, 90), e2=st.floats(0, 90), L=st.floats(2e5, 5e6))
+def test_rate_never_rises_as_elevation_drops(e1, e2, L):
+    hw = LinkHardware()
+    lo, hi = sorted((e1, e2))
+    assert hw.uplink_rate_hz(L, math.sin(math.radians(lo))) <= hw.uplink_rate_hz(L, math.sin(math.radians(hi)))
+
+
+def test_bad_hardware_messages():
+    with pytest.raises(ValueError, match=r"satellite_detector_efficiency = 1.5 is outside the allowed range \(0, 1\]"):
+        LinkHardware(satellite_detector_efficiency=1.5)
+    with pytest.raises(ValueError, match="aperture_reading = 'waist'; allowed are radius, diameter"):
+        LinkHardware(aperture_reading="waist")

@@ -1,0 +1,96 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from hypothesis.extra.numpy import arrays
+
+from qcsnet.constellation import Constellation, tilt_to_inclination_deg
+from qcsnet.hardware import LinkHardware
+from qcsnet.metrics import access_statistics, runs
+from qcsnet.stations import get_station
+from qcsnet.traces import connection_rates, dilate, hold_over_samples, sync_trace, time_grid_s
+
+rates = arrays(np.float64, st.tuples(st.integers(1, 4), st.integers(1, 60)),
+               elements=st.sampled_from([0.0, 50.0, 150.0, 300.0, 800.0, 5000.0]))
+
+
+@settings(max_examples=200, deadline=None)
+@given(mask=arrays(bool, st.integers(1, 80)), k=st.integers(0, 10))
+def test_dilate_matches_brute_force(mask, k):
+    n = mask.size
+    expect = np.array([mask[max(0, i - k):i + k + 1].any() for i in range(n)])
+    assert np.array_equal(dilate(mask, k), expect)
+
+
+@settings(max_examples=200, deadline=None)
+@given(a=rates, data=st.data(), rc=st.sampled_from([0.0, 100.0, 200.0, 500.0]), k=st.integers(0, 8))
+def test_sync_trace_properties(a, data, rc, k):
+    b = data.draw(arrays(np.float64, a.shape, elements=st.sampled_from([0.0, 150.0, 300.0, 5000.0])))
+    rate, sat = sync_trace(a, b, rc, k)
+    # never above the connection trace of the satellite used, and only above Rc
+    assert np.all(rate <= a.max(axis=0))
+    on = sat >= 0
+    assert np.all(rate[on] == a[sat[on], np.flatnonzero(on)])
+    assert np.all(rate[on] > rc) and np.all(rate[~on] == 0)
+    # longer hold-over never reduces, higher Rc never increases the synchronized time
+    _, sat_k1 = sync_trace(a, b, rc, k + 3)
+    assert np.all((sat_k1 >= 0) >= on)
+    _, sat_rc = sync_trace(a, b, rc + 250.0, k)
+    assert np.all((sat_rc >= 0) <= on)
+
+
+def test_hold_over_window_convention():
+    # |t' - t| <= tau, inclusive (SPEC): tau = 100 s at 10 s steps reaches 10 samples.
+    assert hold_over_samples(100, 10) == 10
+    assert hold_over_samples(95, 10) == 9
+    with pytest.raises(ValueError, match="tau_s = -1 is not allowed"):
+        hold_over_samples(-1, 10)
+
+
+def test_gap_edges_counted():
+    # covered samples 3..4 of 10 at 10 s: gaps of 30 s (start) and 50 s (end).
+    m = np.zeros(10, bool)
+    m[3:5] = True
+    s = access_statistics(m, 10.0)
+    assert s.longest_gap_s == 50.0 and s.n_accesses == 1 and s.percent_connected == 20.0
+    assert s.mean_gap_s == 40.0 and s.mean_access_s == 20.0
+    assert access_statistics(np.zeros(5, bool), 1.0).longest_gap_s == np.inf
+    starts, lengths = runs(np.array([1, 1, 0, 1], bool))
+    assert starts.tolist() == [0, 3] and lengths.tolist() == [2, 1]
+
+
+def test_paper_tilt_reading():
+    assert tilt_to_inclination_deg(0) == 90 and tilt_to_inclination_deg(50) == 40
+    assert tilt_to_inclination_deg(-50) == 140
+    c = Constellation.from_tilts(500e3, [50, -50], 5)
+    _, inc, raan, u0, plane = c.elements()
+    assert c.n_satellites == 10 and np.allclose(np.degrees(inc), [40] * 5 + [140] * 5)
+    assert np.allclose(np.diff(np.degrees(u0[:5])), 72)
+
+
+def test_walker_delta():
+    c = Constellation.walker(550e3, 53, 24, 3, 1)
+    _, inc, raan, u0, plane = c.elements()
+    assert c.n_satellites == 24
+    assert np.allclose(np.unique(np.degrees(raan)), [0, 120, 240])
+    # adjacent planes phased by 360 f / t = 15 deg
+    assert np.degrees(u0[8]) - np.degrees(u0[0]) == pytest.approx(15)
+    with pytest.raises(ValueError, match="walker: f = 3 is outside"):
+        Constellation.walker(550e3, 53, 24, 3, 3)
+
+
+def test_empty_constellation_error():
+    with pytest.raises(ValueError, match="constellation: it is empty"):
+        Constellation(())
+
+
+def test_chunking_does_not_change_traces(monkeypatch):
+    import qcsnet.traces as tr
+
+    c = Constellation.from_tilts(500e3, [50, -50], 5)
+    st_ = [get_station(n) for n in ("NYC", "LA", "SEA")]
+    t = time_grid_s(6 * 3600, 10)
+    a = connection_rates(c, st_, LinkHardware(), t)
+    monkeypatch.setattr(tr, "CHUNK_SAMPLES", 997)
+    b = tr.connection_rates(c, st_, LinkHardware(), t)
+    assert a["uplink_hz"].shape == (10, 3, t.size)
+    assert np.array_equal(a["uplink_hz"], b["uplink_hz"])
