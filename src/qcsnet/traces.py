@@ -43,6 +43,24 @@ def iter_look_angles(constellation, stations, t_s, j2=False, rotation_rad_s=EART
         yield sl, rng, sin_el
 
 
+def iter_connection_rates(constellation, stations, hardware, t_s, j2=False,
+                          rotation_rad_s=EARTH_ROTATION_RAD_S, chunk_samples=None):
+    """Yield ``(time slice, uplink_hz, downlink_hz, range_m, sin_elevation)``, each (T_chunk, S, G).
+
+    The link budget is evaluated only where the satellite is above the mask.
+    """
+    mask_sin = math.sin(math.radians(hardware.elevation_mask_deg))
+    for sl, rng, sin_el in iter_look_angles(constellation, stations, t_s, j2, rotation_rad_s, chunk_samples):
+        vis = sin_el > mask_sin
+        up = np.zeros(rng.shape)
+        down = np.zeros(rng.shape)
+        if vis.any():
+            r, s = rng[vis], sin_el[vis]
+            up[vis] = hardware.uplink_rate_hz(r, s)
+            down[vis] = hardware.downlink_rate_hz(r, s)
+        yield sl, up, down, rng, sin_el
+
+
 def connection_rates(constellation, stations, hardware, t_s, j2=False,
                      rotation_rad_s=EARTH_ROTATION_RAD_S, with_geometry=False):
     """Uplink and downlink detected-pair rates of every satellite-station pair over time.
@@ -56,20 +74,37 @@ def connection_rates(constellation, stations, hardware, t_s, j2=False,
     S, G, T = constellation.n_satellites, len(stations), len(t_s)
     names = ["uplink_hz", "downlink_hz"] + (["range_m", "elevation_deg"] if with_geometry else [])
     out = {k: np.zeros((S, G, T), dtype=np.float32) for k in names}
-    mask_sin = math.sin(math.radians(hardware.elevation_mask_deg))
-    for sl, rng, sin_el in iter_look_angles(constellation, stations, t_s, j2, rotation_rad_s):
-        vis = sin_el > mask_sin
-        up = np.zeros(rng.shape)
-        down = np.zeros(rng.shape)
-        if vis.any():
-            up[vis] = hardware.uplink_rate_hz(rng[vis], sin_el[vis])
-            down[vis] = hardware.downlink_rate_hz(rng[vis], sin_el[vis])
+    for sl, up, down, rng, sin_el in iter_connection_rates(constellation, stations, hardware, t_s, j2,
+                                                           rotation_rad_s):
         out["uplink_hz"][:, :, sl] = up.transpose(1, 2, 0)
         out["downlink_hz"][:, :, sl] = down.transpose(1, 2, 0)
         if with_geometry:
             out["range_m"][:, :, sl] = rng.transpose(1, 2, 0)
             out["elevation_deg"][:, :, sl] = np.degrees(np.arcsin(np.clip(sin_el, -1, 1))).transpose(1, 2, 0)
     return out
+
+
+def station_coverage(constellation, stations, hardware, t_s, rc_hz, j2=False,
+                     rotation_rad_s=EARTH_ROTATION_RAD_S):
+    """Coverage trace of each station: some satellite's uplink rate exceeds R_c.
+
+    Streams over time chunks, so memory stays O(G x T) whatever the constellation size
+    (1,000 satellites x 100 stations x 1 day at 10 s fits in well under 2 GB).
+
+    Returns
+    -------
+    covered : ndarray of bool, shape (G, T)
+    best_uplink_hz : ndarray of float32, shape (G, T)
+        The best uplink rate over satellites at each instant [1/s].
+    """
+    G, T = len(stations), len(t_s)
+    covered = np.zeros((G, T), dtype=bool)
+    best = np.zeros((G, T), dtype=np.float32)
+    for sl, up, _, _, _ in iter_connection_rates(constellation, stations, hardware, t_s, j2, rotation_rad_s):
+        m = up.max(axis=1).T  # (G, T_chunk)
+        best[:, sl] = m
+        covered[:, sl] = m > rc_hz
+    return covered, best
 
 
 def hold_over_samples(tau_s: float, step_s: float) -> int:

@@ -1,0 +1,101 @@
+"""Benchmark of the network level.
+
+Times, in one process: (1) the whole default table (`qcsnet network` with no arguments);
+(2) geometry + link throughput in satellite-station-time samples per second on a large
+constellation; (3) a Skyfield baseline computing the same elevations and ranges for a
+subset, timed in the same run; (4) peak memory of 1,000 satellites x 100 stations x 1 day
+at 10 s through the streaming coverage path. Last line: one JSON object.
+
+Usage: python bench/network.py [--quick]
+"""
+
+import json
+import math
+import resource
+import sys
+import time
+
+import numpy as np
+
+from qcsnet.config import NetworkScenario
+from qcsnet.constellation import Constellation
+from qcsnet.hardware import LinkHardware
+from qcsnet.scenario import run_network
+from qcsnet.stations import city_catalog
+from qcsnet.traces import iter_connection_rates, station_coverage, time_grid_s
+
+quick = "--quick" in sys.argv
+
+
+def default_table_s():
+    cfg = NetworkScenario()
+    t0 = time.perf_counter()
+    run_network(cfg.build_constellations(), cfg.build_stations(), cfg.hardware.build(), rc_hz=cfg.rc,
+                tau_s=cfg.tau_s, duration_s=cfg.days * 86400, step_s=cfg.step_s, keep_traces=False)
+    return time.perf_counter() - t0
+
+
+def throughput(n_sats, n_stations, duration_s, step_s=10.0):
+    c = Constellation.walker(550e3, 53, n_sats, min(20, n_sats), 1)
+    cat = list(city_catalog().values())
+    st = (cat * (n_stations // len(cat) + 1))[:n_stations]
+    t = time_grid_s(duration_s, step_s)
+    hw = LinkHardware()
+    t0 = time.perf_counter()
+    for _ in iter_connection_rates(c, st, hw, t):
+        pass
+    dt = time.perf_counter() - t0
+    return c.n_satellites * len(st) * t.size / dt
+
+
+def skyfield_baseline(n_sats=10, n_stations=4, duration_s=86400.0, step_s=10.0):
+    """Skyfield: EarthSatellite from synthetic circular TLEs, (sat - topos).at(t).altaz()."""
+    from sgp4.api import Satrec, WGS72
+    from skyfield.api import EarthSatellite, load, wgs84
+
+    ts = load.timescale(builtin=True)
+    n = int(duration_s / step_s) + 1
+    times = ts.utc(2026, 1, 1, 0, 0, np.arange(n) * step_s)
+    cat = list(city_catalog().values())[:n_stations]
+    tops = [wgs84.latlon(s.lat_deg, s.lon_deg) for s in cat]
+    sats = []
+    for k in range(n_sats):
+        rec = Satrec()
+        rec.sgp4init(WGS72, "i", k, 26000.0, 0.0, 0.0, 0.0, 1e-7, 0.0, math.radians(40.0), 0.0,
+                     15.2 * 2 * math.pi / 1440, math.radians(36.0 * k))
+        sats.append(EarthSatellite.from_satrec(rec, ts))
+    t0 = time.perf_counter()
+    for s in sats:
+        for g in tops:
+            alt, az, dist = (s - g).at(times).altaz()
+    dt = time.perf_counter() - t0
+    return n_sats * n_stations * n / dt
+
+
+def peak_memory_big():
+    c = Constellation.walker(550e3, 53, 1000, 20, 1)
+    cat = list(city_catalog().values())
+    st = (cat * 2)[:100]
+    t = time_grid_s(86400.0, 10.0)
+    t0 = time.perf_counter()
+    station_coverage(c, st, LinkHardware(), t, 200.0)
+    dt = time.perf_counter() - t0
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, dt, 1000 * 100 * t.size / dt
+
+
+table_s = min(default_table_s() for _ in range(3))
+print(f"default table (4 stations, 10 satellites, 3 days at 10 s, 36 rows): {table_s:.3f} s")
+sky = skyfield_baseline(duration_s=3600.0 if quick else 86400.0)
+ours_small = throughput(10, 4, 86400.0)
+print(f"Skyfield baseline: {sky / 1e6:.3f} M samples/s; qcsnet same size: {ours_small / 1e6:.2f} M samples/s")
+ours = throughput(200, 50, 6 * 3600.0 if quick else 86400.0)
+print(f"qcsnet geometry + link, 200 satellites x 50 stations: {ours / 1e6:.1f} M samples/s "
+      f"({ours / sky:.0f}x Skyfield)")
+if quick:
+    peak_mb, big_s, big_rate = float("nan"), float("nan"), float("nan")
+else:
+    peak_mb, big_s, big_rate = peak_memory_big()
+    print(f"1000 satellites x 100 stations x 1 day at 10 s: {big_s:.1f} s, peak RSS {peak_mb:.0f} MB")
+print(json.dumps({"samples_per_s": ours, "speedup_vs_skyfield": ours / sky, "speedup_same_size": ours_small / sky,
+                  "table_s": table_s, "skyfield_samples_per_s": sky, "big_case_peak_mb": peak_mb,
+                  "big_case_s": big_s, "big_case_samples_per_s": big_rate}))
