@@ -107,6 +107,10 @@ def network(
     run_network_command(cfg, as_json=as_json, out=out)
 
 
+def _register():
+    from . import photon_cli  # noqa: F401  (registers static, threshold, offset, correlate)
+
+
 def main(argv=None) -> int:
     """Entry point: run the CLI; bad input -> one line on stderr and exit code 2.
 
@@ -114,6 +118,7 @@ def main(argv=None) -> int:
     errors carry ``format_message`` and exit code 2, exits carry ``exit_code``.
     """
     args = list(sys.argv[1:] if argv is None else argv)
+    _register()
     try:
         app(args=args, prog_name="qcsnet", standalone_mode=False)
     except (UserError, ConfigError, ValueError, KeyError, FileNotFoundError, OSError) as exc:

@@ -1,0 +1,90 @@
+"""Static (photon-level) simulation: many trials of one setting -> one table row.
+
+Trials are spawned from one SeedSequence, so results do not depend on how work is split.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from .crb import offset_crb_ps
+from .estimators import two_way_offset
+from .photons import AcquisitionSettings, simulate_two_way
+
+STATIC_COLUMNS = ("link_loss_db", "success_pct", "mean_ebit_rate", "snr_mean", "snr_std",
+                  "err_all_mean_ps", "err_all_std_ps", "err_ok_mean_ps", "err_ok_std_ps",
+                  "crb_ps", "err_ok_rms_ps")
+SUCCESS_PS = 1000.0  # |error| <= 1 ns is a success (paper)
+
+
+def lag_window_for(settings: AcquisitionSettings, max_offset_ps=1e6):
+    """Prior window of both lags: delay +- the offset range, with a 10% margin [ps]."""
+    span = 1.1 * max_offset_ps + 1e4
+    return (settings.delay_ps - span, settings.delay_ps + span)
+
+
+def run_trial(settings, seed, method, offset_ps, **options):
+    """One acquisition and its estimate; returns (error_ps or nan, ok, snr)."""
+    rng = np.random.default_rng(seed)
+    st = simulate_two_way(settings, rng, offset_ps)
+    options.setdefault("resolution_ps", settings.resolution_ps)
+    est = two_way_offset(st.alice_local, st.alice_remote, st.bob_local, st.bob_remote, method=method,
+                         lag_window_ps=lag_window_for(settings), rng=rng, **options)
+    err = est.offset_ps - st.offset_ps if est.ok else float("nan")
+    return err, est.ok, 0.5 * (est.ab.snr + est.ba.snr)
+
+
+def static_row(settings: AcquisitionSettings, trials=100, method="fft-emulated", seed=0,
+               offset_per="row", progress=False, **options) -> dict:
+    """Aggregate ``trials`` acquisitions into one row of the paper's static tables.
+
+    Parameters
+    ----------
+    offset_per : {"row", "trial"}
+        The paper draws one true offset per parameter set and reuses it for all its
+        trials ("row"); "trial" draws a new one each time.
+    """
+    if int(trials) != trials or trials < 1:
+        raise ValueError(f"trials = {trials!r} is not allowed; it must be an integer >= 1")
+    if method == "best":
+        options.setdefault("jitter_fwhm_ps", max(settings.jitter_fwhm_ps, 1.0))
+        # the clock specification bounds the relative drift (scan only what it allows)
+        options.setdefault("max_drift", 2.0 * abs(settings.relative_drift))
+        options.setdefault("resolution_ps", settings.resolution_ps)
+    ss = np.random.SeedSequence([int(seed), int(round(settings.link_loss_db * 1000))])
+    row_seed, *trial_seeds = ss.spawn(trials + 1)
+    row_offset = float(np.random.default_rng(row_seed).uniform(0, 1e6))
+    it = range(trials)
+    if progress:
+        from tqdm import tqdm
+
+        it = tqdm(it, desc=f"{settings.link_loss_db:g} dB", leave=False, file=__import__("sys").stderr)
+    errs, oks, snrs = [], [], []
+    for i in it:
+        off = row_offset if offset_per == "row" else None
+        e, ok, snr = run_trial(settings, trial_seeds[i], method, off, **options)
+        errs.append(e)
+        oks.append(ok and abs(e) <= globals()["SUCCESS_PS"])
+        snrs.append(snr)
+    errs, oks, snrs = np.array(errs), np.array(oks), np.array(snrs)
+    finite = np.isfinite(errs)
+    abs_all = np.abs(errs[finite])
+    good = errs[oks]
+    nan = float("nan")
+    return {
+        "link_loss_db": settings.link_loss_db,
+        "success_pct": 100.0 * oks.mean(),
+        "mean_ebit_rate": settings.ebit_rate_hz,
+        "snr_mean": float(np.mean(snrs)),
+        "snr_std": float(np.std(snrs)),
+        "err_all_mean_ps": float(abs_all.mean()) if abs_all.size else nan,
+        "err_all_std_ps": float(abs_all.std()) if abs_all.size else nan,
+        "err_ok_mean_ps": float(np.abs(good).mean()) if good.size else nan,
+        "err_ok_std_ps": float(np.abs(good).std()) if good.size else nan,
+        "crb_ps": offset_crb_ps(settings),
+        "err_ok_rms_ps": float(np.sqrt(np.mean(good**2))) if good.size else nan,
+        "err_ok_bias_ps": float(good.mean()) if good.size else nan,
+    }
