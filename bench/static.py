@@ -1,0 +1,45 @@
+"""Benchmark of the photon level on the paper's 40 dB setting (100 ps jitter).
+
+Times Monte Carlo generation per trial, ``best`` per two-way estimate on full 250 ms
+streams, one 100-trial row with ``best``, and, when the PyPI package fpfind is installed
+(``pip install fpfind``, benchmark only), fpfind's FFT cross-correlation of the same
+streams in the same run. Last line: one JSON object.
+"""
+
+import json
+import time
+
+import numpy as np
+
+from qcsnet.estimators import two_way_offset
+from qcsnet.photons import AcquisitionSettings, simulate_two_way
+from qcsnet.static import lag_window_for, static_row
+
+s = AcquisitionSettings(link_loss_db=40, jitter_fwhm_ps=100)
+t0 = time.perf_counter()
+streams = [simulate_two_way(s, rng=k) for k in range(10)]
+generate_ms = (time.perf_counter() - t0) / 10 * 1e3
+win = lag_window_for(s)
+t0 = time.perf_counter()
+for tw in streams:
+    two_way_offset(tw.alice_local, tw.alice_remote, tw.bob_local, tw.bob_remote, method="best", lag_window_ps=win,
+                   jitter_fwhm_ps=100, max_drift=0, resolution_ps=50)
+estimate_ms = (time.perf_counter() - t0) / 10 * 1e3
+t0 = time.perf_counter()
+static_row(s, trials=100, method="best", seed=0)
+row_s = time.perf_counter() - t0
+print(f"generate {generate_ms:.1f} ms/trial, best {estimate_ms:.2f} ms/two-way estimate, 100-trial row {row_s:.2f} s")
+fp_ms = float("nan")
+try:
+    from fpfind.lib.utils import histogram_fft  # noqa: F401
+except Exception:
+    print("fpfind not installed: pip install fpfind to time it in this run")
+else:
+    tw = streams[0]
+    t0 = time.perf_counter()
+    for a, b in ((tw.alice_local, tw.bob_remote), (tw.bob_local, tw.alice_remote)):
+        histogram_fft(a / 1e3, b / 1e3, 2**27)  # ns floats, 2^27 bins (the paper's FFT)
+    fp_ms = (time.perf_counter() - t0) * 1e3
+    print(f"fpfind histogram_fft, 2 x 2^27 bins: {fp_ms:.0f} ms ({fp_ms / estimate_ms:.0f}x slower than best)")
+print(json.dumps({"generate_ms": generate_ms, "estimate_ms": estimate_ms, "row_s": row_s, "fpfind_ms": fp_ms,
+                  "speedup_vs_fpfind": fp_ms / estimate_ms}))
