@@ -5,8 +5,6 @@ Trials are spawned from one SeedSequence, so results do not depend on how work i
 
 from __future__ import annotations
 
-import math
-from dataclasses import replace
 
 import numpy as np
 
@@ -38,7 +36,7 @@ def run_trial(settings, seed, method, offset_ps, **options):
 
 
 def static_row(settings: AcquisitionSettings, trials=100, method="fft-emulated", seed=0,
-               offset_per="row", progress=False, **options) -> dict:
+               offset_per="row", progress=False, success_ps=SUCCESS_PS, **options) -> dict:
     """Aggregate ``trials`` acquisitions into one row of the paper's static tables.
 
     Parameters
@@ -46,6 +44,8 @@ def static_row(settings: AcquisitionSettings, trials=100, method="fft-emulated",
     offset_per : {"row", "trial"}
         The paper draws one true offset per parameter set and reuses it for all its
         trials ("row"); "trial" draws a new one each time.
+    success_ps : float
+        A trial succeeds when |error| <= this [ps]; 1 ns (paper).
     """
     if int(trials) != trials or trials < 1:
         raise ValueError(f"trials = {trials!r} is not allowed; it must be an integer >= 1")
@@ -67,7 +67,7 @@ def static_row(settings: AcquisitionSettings, trials=100, method="fft-emulated",
         off = row_offset if offset_per == "row" else None
         e, ok, snr = run_trial(settings, trial_seeds[i], method, off, **options)
         errs.append(e)
-        oks.append(ok and abs(e) <= globals()["SUCCESS_PS"])
+        oks.append(ok and abs(e) <= success_ps)
         snrs.append(snr)
     errs, oks, snrs = np.array(errs), np.array(oks), np.array(snrs)
     finite = np.isfinite(errs)

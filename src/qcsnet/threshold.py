@@ -23,16 +23,9 @@ def find_threshold(settings: AcquisitionSettings, success=0.99, precision_ns=1.0
         raise ValueError(f"success = {success!r} is outside the allowed range (0, 1]")
     if not precision_ns > 0:
         raise ValueError(f"precision_ns = {precision_ns!r} is not allowed; it must be > 0")
-    import qcsnet.static as st
-
     def ok(loss):
-        old = st.SUCCESS_PS
-        st.SUCCESS_PS = precision_ns * 1e3
-        try:
-            row = static_row(replace(settings, link_loss_db=loss), trials=trials, method=method, seed=seed,
-                             offset_per="trial", progress=progress)
-        finally:
-            st.SUCCESS_PS = old
+        row = static_row(replace(settings, link_loss_db=loss), trials=trials, method=method, seed=seed,
+                         offset_per="trial", progress=progress, success_ps=precision_ns * 1e3)
         return row["success_pct"] >= 100 * success, row
 
     good_ok, good_row = ok(lo_db)
