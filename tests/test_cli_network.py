@@ -93,3 +93,20 @@ def test_console_script_end_to_end():
     assert p.returncode == 0, p.stderr
     rows = json.loads(p.stdout)
     assert rows[0]["pair"] == "NYC/ATL" and rows[0]["percent_connected"] > 5
+
+
+def test_rc_auto_best_estimator_grows_coverage(tmp_path, capsys):
+    """--rc auto derives R_c from the photon level; the joint best search lowers it and
+    a link-budget-limited design gains coverage (never loses it)."""
+    cfg = tmp_path / "weak.toml"
+    cfg.write_text('altitude_km = [1000.0]\ntau_s = [500.0]\nrc = "auto"\ndays = 1.0\n'
+                   "[hardware]\nsource_rate_hz = 1e6\nsatellite_aperture_m = 0.05\n"
+                   "[acquisition]\ntrials = 10\n")
+    rows = {}
+    for est in ("fft-emulated", "best"):
+        assert main(["network", str(cfg), "--rc-estimator", est, "--json"]) == 0
+        rows[est] = json.loads(capsys.readouterr().out)
+    fft_rows, best_rows = rows["fft-emulated"], rows["best"]
+    assert best_rows[0]["rc_ebits_s"] < fft_rows[0]["rc_ebits_s"] / 3
+    gains = [b["percent_connected"] - f["percent_connected"] for f, b in zip(fft_rows, best_rows)]
+    assert min(gains) >= 0 and sum(gains) / len(gains) > 3  # percentage points

@@ -72,7 +72,7 @@ def test_broadcast_shapes():
 
 def test_j2_against_sgp4():
     """Secular nodal regression of a circular 500 km, 40 deg orbit vs the SGP4 propagator."""
-    sgp4_api = pytest.importorskip("sgp4.api")
+    pytest.importorskip("sgp4.api")
     from sgp4.api import Satrec, WGS72
 
     inc_deg, n_rev_day = 40.0, 15.2

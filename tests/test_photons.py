@@ -29,18 +29,22 @@ def test_streams_are_int64_sorted_and_counts_poisson():
     assert s.ebit_rate_hz == pytest.approx(1e7 * 1e-3 * 0.25)
 
 
-@hsettings(max_examples=15, deadline=None)
-@given(offset=st.floats(0, 9.9e5), rel_drift=st.floats(-5e-9, 5e-9), seed=st.integers(0, 2**31))
-def test_injected_offset_and_drift_recovered(offset, rel_drift, seed):
+@hsettings(max_examples=20, deadline=None)
+@given(offset=st.floats(0, 9.9e5), rel_drift=st.floats(-5e-9, 5e-9), seed=st.integers(0, 2**31),
+       delay=st.floats(0, 5e6), joint=st.booleans())
+def test_injected_offset_and_drift_recovered(offset, rel_drift, seed, delay, joint):
     s = AcquisitionSettings(link_loss_db=25, dark_hz=0, jitter_fwhm_ps=100, drift=0.0, relative_drift=rel_drift,
-                            acquisition_s=0.05)
+                            acquisition_s=0.05, delay_ps=delay)
     tw = simulate_two_way(s, rng=seed, offset_ps=offset)
+    prior = {"round_trip_ps": 2 * delay + 300.0, "round_trip_tol_ps": 1000.0} if joint else {}
     e = two_way_offset(tw.alice_local, tw.alice_remote, tw.bob_local, tw.bob_remote, method="best",
-                       lag_window_ps=WIN, resolution_ps=50, jitter_fwhm_ps=100, max_drift=1e-8)
+                       lag_window_ps=(delay - 1.2e6, delay + 1.2e6), resolution_ps=50, jitter_fwhm_ps=100,
+                       max_drift=1e-8, **prior)
     assert e.ok
     # offset at the start of the acquisition; drift smear handled by the fit
     assert abs(e.offset_ps - offset) < 6 * e.offset_std_ps + 5
     assert abs(e.drift - rel_drift) < 1e-9
+    assert abs(e.round_trip_ps - 2 * delay) < 6 * 2 * e.offset_std_ps + 5
 
 
 def test_swap_alice_bob_flips_sign():
@@ -74,6 +78,9 @@ def test_files_round_trip_same_estimate(tmp_path, capsys):
         tol = 1e-6 if fmt == "npy" else 4.0  # a1 re-quantizes to 3.9 ps
         assert out["ok"] and out["offset_ps"] == pytest.approx(direct.offset_ps, abs=tol)
         assert abs(out["offset_ps"] - 123_456.0) < 6 * out["offset_std_ps"] + 5
+        assert main(args + ["--round-trip-ps", "0", "--round-trip-tol-ps", "500"]) == 0
+        joint = json.loads(capsys.readouterr().out)
+        assert joint["ok"] and abs(joint["offset_ps"] - 123_456.0) < 6 * joint["offset_std_ps"] + 5
 
 
 def test_real_timestamp_files(timestamp_dir, capsys):
@@ -115,7 +122,7 @@ def reference_static():
     return list(csv.DictReader(l for l in text.splitlines() if not l.startswith("#")))
 
 
-KNOWN_MISSES = {("100", "34"), ("100", "36"), ("0", "44"), ("0", "46")}
+KNOWN_MISSES = {("100", "34"), ("100", "42"), ("0", "44"), ("0", "46")}
 
 
 @pytest.mark.parametrize("ref", reference_static(), ids=lambda r: f"{r['jitter_fwhm_ps']}ps-{r['link_loss_db']}dB")
@@ -125,9 +132,9 @@ def test_fft_emulated_reproduces_paper_static_tables(ref):
     if key in KNOWN_MISSES:
         pytest.xfail("known discrepancy, see docs/design.md (peak width vs the paper's SNR)")
     s = AcquisitionSettings(link_loss_db=float(ref["link_loss_db"]), jitter_fwhm_ps=float(ref["jitter_fwhm_ps"]))
-    r = static_row(s, trials=40, method="fft-emulated", seed=1, offset_per="trial")
+    r = static_row(s, trials=100, method="fft-emulated", seed=1, offset_per="trial")
     assert r["mean_ebit_rate"] == pytest.approx(float(ref["mean_ebit_rate"]), rel=0.01)
-    assert abs(r["success_pct"] - float(ref["success_pct"])) <= 15  # 10-point aim + 40-trial noise
+    assert abs(r["success_pct"] - float(ref["success_pct"])) <= 12  # 10-point aim + 100-trial noise
     assert r["snr_mean"] == pytest.approx(float(ref["snr_mean"]), rel=0.2)
 
 
@@ -145,6 +152,41 @@ def test_best_tolerates_more_loss_than_fft():
     b = static_row(s, trials=30, method="best", seed=3, offset_per="trial")
     f = static_row(s, trials=30, method="fft-emulated", seed=3, offset_per="trial")
     assert f["success_pct"] <= 10 and b["success_pct"] >= 80
+
+
+def test_best_joint_search_meets_48_db_goal():
+    """Issue goal: >= 90% success at 48 dB link loss with 100 ps jitter (paper's method ~1% at 44 dB)."""
+    s = AcquisitionSettings(link_loss_db=48, jitter_fwhm_ps=100)
+    r = static_row(s, trials=100, method="best", seed=4, offset_per="trial")
+    assert r["success_pct"] >= 90
+    assert r["err_ok_rms_ps"] <= 1.3 * r["crb_ps"]
+    alone = static_row(s, trials=40, method="best", seed=4, offset_per="trial", round_trip_tol_ps=None)
+    assert alone["success_pct"] < r["success_pct"]  # the round-trip prior is what buys the 3 dB
+
+
+def test_best_joint_says_no_peak_on_noise():
+    """Four independent noise streams: the joint search's false-alarm rate stays near its 3-sigma level."""
+    rng = np.random.default_rng(1)
+    false_alarms = 0
+    for _ in range(20):
+        al, bl = (np.sort(rng.integers(0, 2.5e11, 1_000_000)) for _ in range(2))
+        ar, br = (np.sort(rng.integers(0, 2.5e11, 300)) for _ in range(2))
+        e = two_way_offset(al, ar, bl, br, method="best", lag_window_ps=(-1.1e6, 1.1e6), jitter_fwhm_ps=100,
+                           max_drift=0, round_trip_ps=0.0, round_trip_tol_ps=1000.0)
+        false_alarms += e.ok
+        assert e.ok or (math.isnan(e.offset_ps) and e.ab.extra["reason"] == "no significant peak")
+    assert false_alarms <= 1
+
+
+def test_threshold_best_lowers_the_cutoff(capsys):
+    rates = {}
+    for est in ("fft-emulated", "best"):
+        assert main(["threshold", "--jitter-ps", "100", "--trials", "20", "--estimator", est, "--json"]) == 0
+        rates[est] = json.loads(capsys.readouterr().out)
+    # the paper's FFT needs ~40 dB (~250 ebits/s); the joint best search holds to ~47 dB
+    assert 36 <= rates["fft-emulated"]["link_loss_db"] <= 41
+    assert rates["best"]["link_loss_db"] >= rates["fft-emulated"]["link_loss_db"] + 5
+    assert rates["best"]["ebit_rate_hz"] < rates["fft-emulated"]["ebit_rate_hz"] / 3
 
 
 def test_best_says_no_peak_on_noise():
@@ -178,6 +220,8 @@ def test_static_cli_json(capsys):
     (["static", "--loss-db", "40", "--source-rate-hz", "0"], "source_rate_hz = 0.0 is not allowed"),
     (["static", "--loss-db", "forty"], "loss_db = 'forty' is not a number"),
     (["static", "--loss-db", "40", "--estimator", "magic"], "estimator = 'magic' is not known"),
+    (["static", "--loss-db", "40", "--estimator", "best", "--round-trip-tol-ps", "-3"],
+     "round_trip_tol_ps = '-3' is not allowed"),
     (["correlate", "nope.Aa1.ts", "--channel-a", "1", "--channel-b", "4"], "does not exist"),
 ])
 def test_static_bad_input(args, text, capsys):

@@ -5,7 +5,6 @@ error [dB] and the mean |percent connected| error against the shipped reference 
 Usage: python tools/calibrate.py
 """
 import csv, itertools, sys
-from importlib import resources
 import numpy as np
 from qcsnet.constellation import Constellation
 from qcsnet.hardware import LinkHardware

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from pathlib import Path
@@ -80,6 +79,7 @@ def network(
     walker: Optional[str] = typer.Option(None, help="Walker delta i:t/p/f instead of tilts."),
     tau_s: Optional[str] = typer.Option(None, help="Satellite hold-over time(s) [s]."),
     rc: Optional[str] = typer.Option(None, help="Cut-off rate(s) [ebits/s], or 'auto' (from the photon level)."),
+    rc_estimator: Optional[str] = typer.Option(None, help="With --rc auto: fft-emulated | fft | best."),
     stations: Optional[str] = typer.Option(None, help="Stations: codes or NAME:LAT:LON, comma-separated."),
     days: Optional[float] = typer.Option(None, help="Simulated span [days]."),
     step_s: Optional[float] = typer.Option(None, help="Time step [s]."),
@@ -100,6 +100,8 @@ def network(
         "stations": [s.strip() for s in stations.split(",")] if stations is not None else None,
         "days": days, "step_s": step_s, "j2": j2,
     }
+    if rc_estimator is not None:
+        overrides["acquisition"] = {"estimator": rc_estimator}
     cfg = load_scenario(scenario, overrides)
     if print_config:
         typer.echo(to_toml(cfg), nl=False)

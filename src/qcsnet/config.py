@@ -46,6 +46,21 @@ class HardwareConfig(_Model):
         return LinkHardware(**d)
 
 
+class AcquisitionConfig(_Model):
+    """Photon-level settings from which ``rc = "auto"`` derives the cut-off rate R_c
+    (the lowest ebit rate where 99% of two-way offsets land within 1 ns)."""
+
+    jitter_fwhm_ps: float = Field(100.0, ge=0)
+    resolution_ps: int = Field(50, ge=1)
+    acquisition_ms: float = Field(250.0, gt=0)
+    dark_hz: float = Field(1000.0, ge=0)
+    detector_efficiency: float = Field(0.5, gt=0, le=1)
+    drift: float = 3e-10
+    estimator: Literal["fft-emulated", "fft", "best"] = "fft-emulated"
+    round_trip_tol_ps: float | None = Field(1000.0, ge=0)
+    trials: int = Field(50, ge=1)
+
+
 class StationConfig(_Model):
     name: str
     lat_deg: float = Field(ge=-90, le=90)
@@ -82,6 +97,7 @@ class NetworkScenario(_Model):
     step_s: float = Field(10.0, gt=0)
     loss_average: Literal["mean_db", "mean_rate"] = "mean_db"
     hardware: HardwareConfig = Field(default_factory=HardwareConfig)
+    acquisition: AcquisitionConfig = Field(default_factory=AcquisitionConfig)
 
     @field_validator("altitude_km")
     @classmethod
@@ -193,7 +209,11 @@ def load_scenario(path: str | Path | None, overrides: dict | None = None) -> Net
             data = tomllib.loads(p.read_text())
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"scenario file {str(p)!r} is not valid TOML: {exc}") from None
-    data.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    for k, v in (overrides or {}).items():
+        if isinstance(v, dict) and isinstance(data.get(k), dict):
+            data[k] = {**data[k], **v}  # a CLI flag changes one key of a table
+        elif v is not None:
+            data[k] = v
     try:
         return NetworkScenario(**data)
     except ValidationError as exc:

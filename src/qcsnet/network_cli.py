@@ -17,7 +17,12 @@ def resolve_rc(cfg):
         return list(cfg.rc)
     from .threshold import cutoff_rate_for_network
 
-    return [cutoff_rate_for_network(cfg.hardware.source_rate_hz)]
+    a = cfg.acquisition
+    options = {"round_trip_tol_ps": a.round_trip_tol_ps} if a.estimator == "best" else {}
+    return [cutoff_rate_for_network(cfg.hardware.source_rate_hz, method=a.estimator, trials=a.trials,
+                                    options=options, jitter_fwhm_ps=a.jitter_fwhm_ps,
+                                    resolution_ps=a.resolution_ps, acquisition_s=a.acquisition_ms / 1e3,
+                                    dark_hz=a.dark_hz, efficiency=a.detector_efficiency, drift=a.drift)]
 
 
 def figures_dataset(rows):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 from typing import Optional
 
 import typer
@@ -33,6 +32,25 @@ EFF = typer.Option(0.5, "--efficiency", help="Detector efficiency (0, 1].")
 SRC = typer.Option(1e7, "--source-rate-hz", help="Pair source rate [1/s].")
 DRIFT = typer.Option(3e-10, "--drift", help="Fractional frequency error of each clock.")
 EST = typer.Option("fft-emulated", "--estimator", help="fft | fft-emulated | best.")
+RT_TOL = typer.Option("1000", "--round-trip-tol-ps",
+                      help="best: round trip known to +- this [ps] (joint two-way search); 'none': unknown.")
+
+
+def _round_trip_tol(text):
+    """The --round-trip-tol-ps value: a number >= 0 [ps], or None for 'none'."""
+    if text.strip().lower() in ("none", "inf", "unknown"):
+        return None
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not v >= 0:
+        raise UserError(f"round_trip_tol_ps = {text!r} is not allowed; it must be a number >= 0 ps or 'none'")
+    return v
+
+
+def _best_options(estimator, round_trip_tol_ps):
+    return {"round_trip_tol_ps": _round_trip_tol(round_trip_tol_ps)} if estimator == "best" else {}
 
 
 @app.command()
@@ -44,7 +62,7 @@ def static(
     trials: int = typer.Option(100, help="Trials per loss."), estimator: str = EST,
     seed: int = typer.Option(0, help="Seed of the SeedSequence all trials spawn from."),
     offset_per: str = typer.Option("row", help="row (paper: one true offset per row) | trial."),
-    as_json: bool = typer.Option(False, "--json"),
+    round_trip_tol_ps: str = RT_TOL, as_json: bool = typer.Option(False, "--json"),
 ):
     """Monte Carlo of two-way acquisitions: one row per loss (the paper's static tables)."""
     from .estimators import get_estimator
@@ -56,12 +74,13 @@ def static(
     if offset_per not in ("row", "trial"):
         raise UserError(f"offset_per = {offset_per!r}; allowed are row, trial")
     losses = parse_floats(loss_db, "loss_db")
+    options = _best_options(estimator, round_trip_tol_ps)
     hw = _hardware_kwargs(jitter_ps, resolution_ps, acquisition_ms, dark_hz, efficiency, source_rate_hz, drift)
     rows = []
     for loss in losses:
         s = _settings(link_loss_db=loss, relative_drift=relative_drift, **hw)
         rows.append(static_row(s, trials=trials, method=estimator, seed=seed, offset_per=offset_per,
-                               progress=trials * len(losses) >= 50))
+                               progress=trials * len(losses) >= 50, **options))
     if as_json:
         typer.echo(json.dumps([{c: json_number(float(r[c])) for c in STATIC_COLUMNS} for r in rows]))
         return
@@ -80,7 +99,8 @@ def threshold(
     precision_ns: float = typer.Option(1.0, help="Success means |error| <= this [ns]."),
     jitter_ps: float = JITTER, resolution_ps: float = RES, acquisition_ms: float = ACQ, dark_hz: float = DARK,
     efficiency: float = EFF, source_rate_hz: float = SRC, drift: float = DRIFT,
-    trials: int = typer.Option(100), estimator: str = EST, as_json: bool = typer.Option(False, "--json"),
+    trials: int = typer.Option(100), estimator: str = EST, round_trip_tol_ps: str = RT_TOL,
+    as_json: bool = typer.Option(False, "--json"),
 ):
     """Lowest ebit rate (highest link loss) meeting the success target: the network's R_c."""
     from .estimators import get_estimator
@@ -88,7 +108,8 @@ def threshold(
 
     get_estimator(estimator)
     hw = _hardware_kwargs(jitter_ps, resolution_ps, acquisition_ms, dark_hz, efficiency, source_rate_hz, drift)
-    r = find_threshold(_settings(**hw), success, precision_ns, method=estimator, trials=trials, progress=True)
+    r = find_threshold(_settings(**hw), success, precision_ns, method=estimator, trials=trials, progress=True,
+                       **_best_options(estimator, round_trip_tol_ps))
     if as_json:
         typer.echo(json.dumps(r))
     else:
@@ -115,14 +136,20 @@ def offset(
     window_ps: float = typer.Option(2e6, help="Search lags in +- this [ps]."),
     jitter_ps: float = typer.Option(100.0, "--jitter-ps"), max_drift: float = typer.Option(1e-9),
     resolution_ps: float = typer.Option(4.0, "--resolution-ps"),
+    round_trip_ps: Optional[float] = typer.Option(
+        None, help="Known round trip [ps] (e.g. from the orbit): both directions are searched jointly."),
+    round_trip_tol_ps: float = typer.Option(1000.0, help="Uncertainty of --round-trip-ps [ps]."),
     as_json: bool = typer.Option(False, "--json"),
 ):
     """Clock offset, round trip and drift, with uncertainties, from four real timestamp files."""
     from .estimators import two_way_offset
 
+    if not round_trip_tol_ps >= 0:
+        raise UserError(f"round_trip_tol_ps = {round_trip_tol_ps!r} is not allowed; it must be >= 0 ps")
     s = [_read(p, fmt) for p in (alice_local, alice_remote, bob_local, bob_remote)]
+    prior = {} if round_trip_ps is None else {"round_trip_ps": round_trip_ps, "round_trip_tol_ps": round_trip_tol_ps}
     e = two_way_offset(*s, method="best", lag_window_ps=(-window_ps, window_ps), resolution_ps=resolution_ps,
-                       jitter_fwhm_ps=jitter_ps, max_drift=max_drift)
+                       jitter_fwhm_ps=jitter_ps, max_drift=max_drift, **prior)
     out = {"ok": e.ok, "offset_ps": e.offset_ps, "offset_std_ps": e.offset_std_ps, "round_trip_ps": e.round_trip_ps,
            "drift": e.drift, "significance_ab": e.ab.significance, "significance_ba": e.ba.significance}
     if as_json:

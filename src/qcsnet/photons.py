@@ -119,34 +119,63 @@ class TwoWayStreams:
     settings: AcquisitionSettings
 
 
-def _one_direction(s: AcquisitionSettings, direction, rng):
-    """True emission-side and far-side detection times [ps, float] of one source's pairs."""
+def _background_ticks(n, T_ps, clock, res, rng):
+    """Clock readings [int64 ps] of ``n`` uniform events on [0, T_ps), already sorted.
+
+    Uniform order statistics from normalised exponential gaps, scaled straight to clock
+    ticks in place (this is the bulk of each local stream).
+    """
+    if n == 0:
+        return np.empty(0, dtype=np.int64)
+    drift, offset_ps = clock
+    c = np.cumsum(rng.standard_exponential(n + 1))
+    total = c[-1]
+    c = c[:-1]
+    c *= T_ps * (1.0 + drift) / (res * total)
+    c += offset_ps / res
+    np.floor(c, out=c)
+    out = c.astype(np.int64)
+    out *= res
+    return out
+
+
+def _ticks(true_ps, clock_drift, clock_offset_ps, res):
+    """Clock reading of true times, floored to the resolution -> int64 ps (order kept)."""
+    reading = true_ps * (1.0 + clock_drift) + clock_offset_ps
+    return np.floor(reading / res).astype(np.int64) * res
+
+
+def _jittered(t, s, rng):
+    if s.jitter_fwhm_ps > 0 and t.size:
+        return t + rng.normal(0.0, s.jitter_sigma_ps, t.size)
+    return t
+
+
+def _one_direction(s: AcquisitionSettings, direction, rng, local_clock, remote_clock):
+    """Local and far-side streams [int64 ps] of one source's pairs, each on its own clock.
+
+    Thinning: pairs seen only by the local detector, and dark counts, form a uniform
+    Poisson background whose timing jitter changes nothing, so they are drawn already
+    sorted (and unjittered); only the few coincident pairs and the far-side detections
+    are jittered. ``local_clock`` / ``remote_clock`` are (drift, offset_ps) pairs.
+    """
     T_ps = s.acquisition_s * 1e12
+    res = int(s.resolution_ps)
     n_pairs_mean = s.source_rate_hz * s.acquisition_s
     p_local = s.efficiency * 10 ** (-s.local_loss_db / 10)
     p_remote = s.efficiency * s.transmittance(direction)
     n_both = rng.poisson(n_pairs_mean * p_local * p_remote)
-    n_local = rng.poisson(n_pairs_mean * p_local * (1 - p_remote))
+    n_background = rng.poisson(n_pairs_mean * p_local * (1 - p_remote) + s.dark_hz * s.acquisition_s)
     n_remote = rng.poisson(n_pairs_mean * (1 - p_local) * p_remote)
     both = rng.uniform(0, T_ps, n_both)
-    local = np.concatenate([both, rng.uniform(0, T_ps, n_local)])
-    remote_birth = np.concatenate([both, rng.uniform(0, T_ps, n_remote)])
-    delay = s.delay_ps + s.velocity_m_s / SPEED_OF_LIGHT_M_S * remote_birth
-    return local, remote_birth + delay
-
-
-def _read(true_ps, s, rng, clock_drift, clock_offset_ps):
-    """Add darks and jitter, apply the clock, floor to the resolution, sort -> int64 ps."""
-    T_ps = s.acquisition_s * 1e12
+    background = _background_ticks(n_background, T_ps, local_clock, res, rng)
+    coincident = np.sort(_ticks(_jittered(both, s, rng), *local_clock, res))
+    local = np.insert(background, np.searchsorted(background, coincident), coincident)
+    birth = np.concatenate([both, rng.uniform(0, T_ps, n_remote)])
+    arrival = birth + s.delay_ps + s.velocity_m_s / SPEED_OF_LIGHT_M_S * birth
     darks = rng.uniform(0, T_ps, rng.poisson(s.dark_hz * s.acquisition_s))
-    t = np.concatenate([true_ps, darks])
-    if s.jitter_fwhm_ps > 0:
-        t = t + rng.normal(0.0, s.jitter_sigma_ps, t.size)
-    reading = t * (1.0 + clock_drift) + clock_offset_ps
-    res = int(s.resolution_ps)
-    out = (np.floor(reading / res) * res).astype(np.int64)
-    out.sort()
-    return out
+    remote = np.sort(_ticks(np.concatenate([_jittered(arrival, s, rng), darks]), *remote_clock, res))
+    return local, remote
 
 
 def simulate_two_way(settings: AcquisitionSettings, rng=None, offset_ps: float | None = None) -> TwoWayStreams:
@@ -163,15 +192,15 @@ def simulate_two_way(settings: AcquisitionSettings, rng=None, offset_ps: float |
     rng = np.random.default_rng(rng)
     if offset_ps is None:
         offset_ps = rng.uniform(0.0, 1e6)
-    a_local, b_remote = _one_direction(settings, "ab", rng)
-    b_local, a_remote = _one_direction(settings, "ba", rng)
-    ya = settings.drift
-    yb = settings.drift + settings.relative_drift
+    alice_clock = (settings.drift, 0.0)
+    bob_clock = (settings.drift + settings.relative_drift, offset_ps)
+    a_local, b_remote = _one_direction(settings, "ab", rng, alice_clock, bob_clock)
+    b_local, a_remote = _one_direction(settings, "ba", rng, bob_clock, alice_clock)
     return TwoWayStreams(
-        alice_local=_read(a_local, settings, rng, ya, 0.0),
-        alice_remote=_read(a_remote, settings, rng, ya, 0.0),
-        bob_local=_read(b_local, settings, rng, yb, offset_ps),
-        bob_remote=_read(b_remote, settings, rng, yb, offset_ps),
+        alice_local=a_local,
+        alice_remote=a_remote,
+        bob_local=b_local,
+        bob_remote=b_remote,
         offset_ps=float(offset_ps),
         settings=settings,
     )

@@ -5,6 +5,9 @@ Trials are spawned from one SeedSequence, so results do not depend on how work i
 
 from __future__ import annotations
 
+import os
+import sys
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -16,6 +19,7 @@ STATIC_COLUMNS = ("link_loss_db", "success_pct", "mean_ebit_rate", "snr_mean", "
                   "err_all_mean_ps", "err_all_std_ps", "err_ok_mean_ps", "err_ok_std_ps",
                   "crb_ps", "err_ok_rms_ps")
 SUCCESS_PS = 1000.0  # |error| <= 1 ns is a success (paper)
+ROUND_TRIP_TOL_PS = 1000.0  # round-trip prior of the joint ``best`` search [ps]
 
 
 def lag_window_for(settings: AcquisitionSettings, max_offset_ps=1e6):
@@ -36,7 +40,7 @@ def run_trial(settings, seed, method, offset_ps, **options):
 
 
 def static_row(settings: AcquisitionSettings, trials=100, method="fft-emulated", seed=0,
-               offset_per="row", progress=False, success_ps=SUCCESS_PS, **options) -> dict:
+               offset_per="row", progress=False, success_ps=SUCCESS_PS, workers=None, **options) -> dict:
     """Aggregate ``trials`` acquisitions into one row of the paper's static tables.
 
     Parameters
@@ -46,6 +50,13 @@ def static_row(settings: AcquisitionSettings, trials=100, method="fft-emulated",
         trials ("row"); "trial" draws a new one each time.
     success_ps : float
         A trial succeeds when |error| <= this [ps]; 1 ns (paper).
+    workers : int, optional
+        Threads running trials (NumPy releases the GIL); default min(4, CPUs). Results
+        do not depend on it: each trial has its own spawned seed.
+    **options
+        Passed to the estimator; with ``best``, ``round_trip_tol_ps`` (default 1 ns) sets
+        the round-trip prior of the joint two-way search (``None`` searches each
+        direction alone).
     """
     if int(trials) != trials or trials < 1:
         raise ValueError(f"trials = {trials!r} is not allowed; it must be an integer >= 1")
@@ -54,21 +65,27 @@ def static_row(settings: AcquisitionSettings, trials=100, method="fft-emulated",
         # the clock specification bounds the relative drift (scan only what it allows)
         options.setdefault("max_drift", 2.0 * abs(settings.relative_drift))
         options.setdefault("resolution_ps", settings.resolution_ps)
+        options.setdefault("sorted_check", False)  # simulated streams are sorted by construction
+        # static: the round trip is known from the geometry to about 1 ns (orbit determination)
+        options.setdefault("round_trip_tol_ps", ROUND_TRIP_TOL_PS)
+        if options["round_trip_tol_ps"] is not None:
+            options.setdefault("round_trip_ps", 2.0 * settings.delay_ps)
     ss = np.random.SeedSequence([int(seed), int(round(settings.link_loss_db * 1000))])
     row_seed, *trial_seeds = ss.spawn(trials + 1)
     row_offset = float(np.random.default_rng(row_seed).uniform(0, 1e6))
-    it = range(trials)
-    if progress:
-        from tqdm import tqdm
+    off = row_offset if offset_per == "row" else None
+    workers = min(4, os.cpu_count() or 1) if workers is None else int(workers)
+    with ThreadPoolExecutor(max(1, workers)) as pool:
+        results = pool.map(lambda seed: run_trial(settings, seed, method, off, **options), trial_seeds)
+        if progress:
+            from tqdm import tqdm
 
-        it = tqdm(it, desc=f"{settings.link_loss_db:g} dB", leave=False, file=__import__("sys").stderr)
-    errs, oks, snrs = [], [], []
-    for i in it:
-        off = row_offset if offset_per == "row" else None
-        e, ok, snr = run_trial(settings, trial_seeds[i], method, off, **options)
-        errs.append(e)
-        oks.append(ok and abs(e) <= success_ps)
-        snrs.append(snr)
+            results = tqdm(results, total=trials, desc=f"{settings.link_loss_db:g} dB", leave=False,
+                           file=sys.stderr)
+        results = list(results)
+    errs = [e for e, _, _ in results]
+    oks = [ok and abs(e) <= success_ps for e, ok, _ in results]
+    snrs = [snr for _, _, snr in results]
     errs, oks, snrs = np.array(errs), np.array(oks), np.array(snrs)
     finite = np.isfinite(errs)
     abs_all = np.abs(errs[finite])

@@ -9,10 +9,11 @@ from .static import static_row
 
 
 def find_threshold(settings: AcquisitionSettings, success=0.99, precision_ns=1.0, method="fft-emulated",
-                   trials=100, seed=0, lo_db=20.0, hi_db=70.0, tol_db=0.25, progress=False):
+                   trials=100, seed=0, lo_db=20.0, hi_db=70.0, tol_db=0.25, progress=False, **options):
     """Highest link loss (lowest ebit rate) at which ``success`` of trials land within precision.
 
-    Bisection on the link loss, assuming success falls monotonically with loss.
+    Bisection on the link loss, assuming success falls monotonically with loss;
+    ``options`` go to :func:`~qcsnet.static.static_row` (e.g. ``round_trip_tol_ps``).
 
     Returns
     -------
@@ -25,7 +26,7 @@ def find_threshold(settings: AcquisitionSettings, success=0.99, precision_ns=1.0
         raise ValueError(f"precision_ns = {precision_ns!r} is not allowed; it must be > 0")
     def ok(loss):
         row = static_row(replace(settings, link_loss_db=loss), trials=trials, method=method, seed=seed,
-                         offset_per="trial", progress=progress, success_ps=precision_ns * 1e3)
+                         offset_per="trial", progress=progress, success_ps=precision_ns * 1e3, **options)
         return row["success_pct"] >= 100 * success, row
 
     good_ok, good_row = ok(lo_db)
@@ -44,7 +45,7 @@ def find_threshold(settings: AcquisitionSettings, success=0.99, precision_ns=1.0
             "method": method}
 
 
-def cutoff_rate_for_network(source_rate_hz=1e7, method="fft-emulated", trials=50, **settings):
+def cutoff_rate_for_network(source_rate_hz=1e7, method="fft-emulated", trials=50, options=None, **settings):
     """R_c [ebits/s] for ``qcsnet network --rc auto``: 99% of offsets within 1 ns."""
     s = AcquisitionSettings(source_rate_hz=source_rate_hz, **settings)
-    return find_threshold(s, 0.99, 1.0, method=method, trials=trials)["ebit_rate_hz"]
+    return find_threshold(s, 0.99, 1.0, method=method, trials=trials, **(options or {}))["ebit_rate_hz"]
