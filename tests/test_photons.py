@@ -243,3 +243,15 @@ def test_bad_files(tmp_path, capsys):
     np.save(empty, np.array([], dtype=np.int64))
     assert main(["correlate", str(empty), str(uns)]) == 2
     assert "no events" in capsys.readouterr().err
+
+
+def test_fft_emulated_matches_fft_at_paper_size():
+    """At the paper's 2^27 bins (a ~10 s transform each): same peak, SNR within 15%."""
+    s = AcquisitionSettings(link_loss_db=38, jitter_fwhm_ps=100)
+    for seed in (0, 1):
+        tw = simulate_two_way(s, rng=seed)
+        a = fft(tw.alice_local, tw.bob_remote)
+        b = fft_emulated(tw.alice_local, tw.bob_remote, lag_window_ps=WIN, rng=seed)
+        assert a.extra["n_bins"] == b.extra["n_bins"] == 2**27
+        assert abs(a.lag_ps - b.lag_ps) <= 100  # both find the true peak, to a bin or two
+        assert b.snr == pytest.approx(a.snr, rel=0.15)
