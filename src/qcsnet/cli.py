@@ -110,7 +110,7 @@ def network(
 
 
 def _register():
-    from . import photon_cli  # noqa: F401  (registers static, threshold, offset, correlate)
+    from . import photon_cli, sweep_cli  # noqa: F401  (register their commands)
 
 
 def main(argv=None) -> int:

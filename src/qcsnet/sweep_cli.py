@@ -1,0 +1,57 @@
+"""The ``sweep`` command: a design grid on any executor, resumable, one netCDF Dataset."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .cli import app
+
+
+def _clean(v):
+    from .io import json_number
+
+    if isinstance(v, dict):
+        return {k: _clean(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_clean(x) for x in v]
+    return json_number(v)
+
+
+@app.command()
+def sweep(
+    sweep_file: Path = typer.Argument(..., help="Sweep TOML: [base] scenario and [grid] parameter = [values]."),
+    executor: str = typer.Option("serial", help="serial | processes | dask | tcp://HOST:PORT | SCHEDULER.json."),
+    workers: Optional[int] = typer.Option(None, help="Workers for processes / dask (default: CPUs)."),
+    out: Optional[Path] = typer.Option(None, help="Results folder (default: ./<sweep name>-sweep); resumes there."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object per grid point."),
+    plot: bool = typer.Option(True, "--plot/--no-plot", help="Draw sweep.png beside sweep.nc."),
+):
+    """Run a grid of network designs; write OUT/sweep.nc (one dimension per parameter)."""
+    from .executors import open_executor
+    from .io import ensure_dir
+    from .sweep import load_sweep, point_summary, run_sweep
+
+    spec = load_sweep(sweep_file)
+    out = ensure_dir(out if out is not None else Path(f"{spec.name}-sweep"))
+    summaries = []
+    with open_executor(executor, workers) as ex:
+        ds = run_sweep(spec, ex, out, progress=True,
+                       on_point=lambda p, rows: summaries.append(point_summary(p, rows)))
+    if plot:
+        from .plots import plot_sweep
+
+        plot_sweep(ds, out / "sweep.png")
+    if as_json:
+        typer.echo(json.dumps([_clean(s) for s in summaries]))
+        return
+    keys = list(spec.grid)
+    typer.echo("  ".join(f"{k:>24}" for k in keys) + f"  {'mean % sync':>12} {'min % sync':>11} {'max gap h':>10}")
+    for s in summaries:
+        gap = "never" if s["longest_gap_h_max"] is None else f"{s['longest_gap_h_max']:.2f}"
+        typer.echo("  ".join(f"{s[k]:>24g}" for k in keys)
+                   + f"  {s['percent_connected_mean']:>12.2f} {s['percent_connected_min']:>11.2f} {gap:>10}")
+    typer.echo(f"wrote {out / 'sweep.nc'}")
