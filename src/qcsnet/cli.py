@@ -110,7 +110,7 @@ def network(
 
 
 def _register():
-    from . import photon_cli, sweep_cli  # noqa: F401  (register their commands)
+    from . import photon_cli, study_cli, sweep_cli  # noqa: F401  (register their commands)
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,132 @@
+"""Study commands: ``dual-link``, ``shadow``, ``traces``. Each draws its figure (PNG), saves
+its data beside it (netCDF) and, with ``--json``, prints its key numbers."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .cli import UserError, app, parse_floats
+from .io import ensure_dir, json_number, write_netcdf
+
+
+def _out(out: Optional[Path], default: str) -> Path:
+    return ensure_dir(out if out is not None else Path(default))
+
+
+def _hardware(scenario):
+    from .config import load_scenario
+
+    return load_scenario(scenario).hardware.build()
+
+
+@app.command("dual-link")
+def dual_link_command(
+    distance_km: str = typer.Option("500,750,1000,1500,2000,2500,3000,3500,4000,4500,5000",
+                                    help="Station arc distances [km]."),
+    altitude_km: str = typer.Option("400,500,800,1200", help="Satellite altitudes [km]."),
+    rc: float = typer.Option(200.0, help="Cut-off rate R_c [ebits/s]."),
+    scenario: Optional[Path] = typer.Option(None, help="Scenario TOML whose [hardware] to use."),
+    out: Optional[Path] = typer.Option(None, help="Folder for dual_link.png / .nc (default ./dual-link)."),
+    as_json: bool = typer.Option(False, "--json"),
+):
+    """Two equatorial stations under one equatorial satellite: rate product and pass fraction vs distance."""
+    from .dual_link import dual_link
+    from .plots import plot_dual_link
+
+    ds = dual_link(parse_floats(distance_km, "distance_km"), parse_floats(altitude_km, "altitude_km"), rc,
+                   _hardware(scenario))
+    folder = _out(out, "dual-link")
+    write_netcdf(ds, folder / "dual_link.nc")
+    plot_dual_link(ds, folder / "dual_link.png")
+    if as_json:
+        typer.echo(json.dumps({
+            "rc_ebits_s": rc, "distance_km": ds["distance_km"].values.tolist(),
+            "altitudes": [{"altitude_km": float(h),
+                           "critical_distance_km": float(ds["critical_distance_km"].sel(altitude_km=h)),
+                           "rate_product_hz2": ds["rate_product_hz2"].sel(altitude_km=h).values.tolist(),
+                           "both_connected_fraction": ds["both_connected_fraction"].sel(altitude_km=h).values.tolist()}
+                          for h in ds["altitude_km"].values]}))
+        return
+    for h in ds["altitude_km"].values:
+        typer.echo(f"{h:6g} km: both connected up to {float(ds['critical_distance_km'].sel(altitude_km=h)):g} km apart")
+    typer.echo(f"wrote {folder / 'dual_link.png'}")
+
+
+@app.command()
+def shadow(
+    altitude_km: float = typer.Option(500.0, help="Orbit altitude [km]."),
+    rc: float = typer.Option(200.0, help="Cut-off rate R_c [ebits/s]."),
+    tau_s: float = typer.Option(0.0, help="Satellite clock hold-over tau [s]."),
+    inclination_deg: float = typer.Option(40.0, help="Orbit inclination (40 = the paper's tilt 50) [deg]."),
+    lat_deg: float = typer.Option(38.0, help="Sub-satellite latitude at the instant shown [deg]."),
+    lon_deg: float = typer.Option(-97.0, help="Sub-satellite longitude at the instant shown [deg]."),
+    stations: str = typer.Option("NYC,LA,SEA,ATL", help="Cities to mark (codes or NAME:LAT:LON)."),
+    scenario: Optional[Path] = typer.Option(None, help="Scenario TOML whose [hardware] to use."),
+    out: Optional[Path] = typer.Option(None, help="Folder for shadow.png / .nc (default ./shadow)."),
+    as_json: bool = typer.Option(False, "--json"),
+):
+    """Where one satellite's uplink rate exceeds R_c, now and swept along the track within tau."""
+    from .plots import plot_shadow
+    from .shadow import covered, shadow as shadow_study
+    from .stations import parse_station
+
+    marks = [parse_station(s.strip()) for s in stations.split(",") if s.strip()]
+    ds = shadow_study(altitude_km, rc, tau_s, _hardware(scenario), inclination_deg, lat_deg, lon_deg)
+    folder = _out(out, "shadow")
+    write_netcdf(ds, folder / "shadow.nc")
+    plot_shadow(ds, folder / "shadow.png", marks)
+    inside = [s.name for s, ok in zip(marks, covered(ds, [s.lat_deg for s in marks], [s.lon_deg for s in marks]))
+              if ok]
+    keys = ("altitude_km", "rc_ebits_s", "tau_s", "angular_radius_deg", "angular_diameter_deg",
+            "track_angle_deg", "angular_length_deg", "instantaneous_area_km2", "swept_area_km2")
+    result = {k: json_number(float(ds.attrs[k])) for k in keys} | {"stations_in_swept_shadow": inside}
+    if as_json:
+        typer.echo(json.dumps(result))
+        return
+    typer.echo(f"shadow {result['angular_diameter_deg']:.2f} deg across; {result['angular_length_deg']:.2f} deg "
+               f"along track with tau = {tau_s:g} s; stations inside: {', '.join(inside) or 'none'}")
+    typer.echo(f"wrote {folder / 'shadow.png'}")
+
+
+@app.command()
+def traces(
+    scenario: Optional[Path] = typer.Argument(None, help="Scenario TOML (default: the paper's CONUS design)."),
+    pair: str = typer.Option("NYC,LA", help="The two stations."),
+    days: Optional[float] = typer.Option(None, help="Span [days] (default: the scenario's)."),
+    tau_s: Optional[float] = typer.Option(None, help="Hold-over [s] (default: the scenario's first)."),
+    panel: Optional[str] = typer.Option(None, help="Vary one of: tau_s, sats_per_orbit, orbits, tilt_deg."),
+    values: Optional[str] = typer.Option(None, help="Values of --panel, comma-separated."),
+    out: Optional[Path] = typer.Option(None, help="Folder for traces.png / .nc (default ./traces)."),
+    as_json: bool = typer.Option(False, "--json"),
+):
+    """Connection and sync traces of a station pair, optionally a panel over one parameter."""
+    from .config import load_scenario
+    from .plots import plot_traces
+    from .trace_study import pair_traces
+
+    names = [s.strip() for s in pair.split(",")]
+    overrides = {"days": days, "tau_s": [tau_s] if tau_s is not None else None}
+    cfg = load_scenario(scenario, overrides)
+    if values is not None and panel is None:
+        raise UserError("--values needs --panel")
+    stations = [s if isinstance(s, str) else s.name for s in cfg.stations]
+    if scenario is None and not set(names) <= set(stations):
+        cfg = load_scenario(None, {**overrides, "stations": list(dict.fromkeys(stations + names))})
+    ds = pair_traces(cfg, names, panel, parse_floats(values, "values") if values else None)
+    folder = _out(out, "traces")
+    write_netcdf(ds, folder / "traces.nc")
+    plot_traces(ds, folder / "traces.png")
+    label = ds.attrs["panel"]
+    rows = [{label: float(v), **{f"percent_synchronised_{s}": float(ds["percent_synchronised"].sel({label: v,
+                                                                                              "station": s}))
+                                 for s in names}} for v in ds[label].values]
+    if as_json:
+        typer.echo(json.dumps({"pair": names, "rc_ebits_s": ds.attrs["rc_ebits_s"], "rows": rows}))
+        return
+    for r in rows:
+        typer.echo("  ".join(f"{k} {v:g}" for k, v in r.items()))
+    typer.echo(f"wrote {folder / 'traces.png'}")
