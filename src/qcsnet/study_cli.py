@@ -130,3 +130,23 @@ def traces(
     for r in rows:
         typer.echo("  ".join(f"{k} {v:g}" for k, v in r.items()))
     typer.echo(f"wrote {folder / 'traces.png'}")
+
+
+@app.command()
+def reproduce(
+    out: Path = typer.Option(Path("reproduce"), help="Folder for index.html, figures and data."),
+    as_json: bool = typer.Option(False, "--json", help="Print the checks as JSON."),
+):
+    """Regenerate the paper's tables and figures qcsnet covers into OUT/index.html; exit 1 on a failed check."""
+    from .report import reproduce as run
+
+    checks = run(out)
+    if as_json:
+        typer.echo(json.dumps([{"name": c.name, "value": json_number(c.value), "limit": c.limit,
+                                "passed": c.passed} for c in checks]))
+    else:
+        for c in checks:
+            typer.echo(f"{'pass' if c.passed else 'FAIL'}  {c.name}: {c.value:.3g} (tolerance {c.limit:g} {c.unit})")
+        typer.echo(f"wrote {Path(out) / 'index.html'}")
+    if not all(c.passed for c in checks):
+        raise typer.Exit(1)
