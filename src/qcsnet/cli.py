@@ -122,7 +122,9 @@ def main(argv=None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
     _register()
     try:
-        app(args=args, prog_name="qcsnet", standalone_mode=False)
+        rv = app(args=args, prog_name="qcsnet", standalone_mode=False)
+        if isinstance(rv, int) and not isinstance(rv, bool):
+            return rv  # a command's typer.Exit(code), returned by click without standalone mode
     except (UserError, ConfigError, ValueError, KeyError, FileNotFoundError, OSError) as exc:
         msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)
         typer.echo(f"qcsnet: error: {msg}", err=True)

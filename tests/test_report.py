@@ -1,0 +1,61 @@
+"""`qcsnet reproduce`: the page, its figures and tables, the checks and the exit code."""
+
+import shutil
+import subprocess
+from html.parser import HTMLParser
+
+import pytest
+
+from qcsnet import report
+from qcsnet.cli import main
+
+
+class Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.imgs, self.tables, self.rows = [], 0, 0
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "img":
+            self.imgs.append(dict(attrs)["src"])
+        self.tables += tag == "table"
+        self.rows += tag == "tr"
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    assert main(["reproduce", "--out", str(out)]) == 0  # every check within its tolerance
+    return out
+
+
+def test_page_has_every_figure_and_table(page):
+    p = Page()
+    p.feed((page / "index.html").read_text())
+    assert len(p.imgs) >= 9 and all((page / src).stat().st_size > 10_000 for src in p.imgs)
+    assert p.tables >= 4 and p.rows >= 36 + 14 + 6  # network rows, static rows, best rows
+    text = (page / "index.html").read_text()
+    assert "ours / paper" in text and "FAIL" not in text
+
+
+def test_failed_check_exits_nonzero(tmp_path, monkeypatch, capsys):
+    def failing(folder):
+        return "x", "<p>x</p>", [report.Check("made-up quantity", 5.0, 1.0, "dB", False)]
+
+    monkeypatch.setattr(report, "SECTIONS", (failing,))
+    monkeypatch.setattr(report.reproduce, "__defaults__", ("reproduce", True, (failing,)))
+    assert main(["reproduce", "--out", str(tmp_path)]) == 1
+    assert "FAIL  made-up quantity" in capsys.readouterr().out
+    assert "FAIL" in (tmp_path / "index.html").read_text()
+
+
+def test_page_opens_in_headless_chromium_without_console_errors(page):
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.skip("Debian's chromium is not installed")
+    r = subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--enable-logging=stderr",
+                        "--v=0", "--dump-dom", (page / "index.html").as_uri()],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and "qcsnet: the paper" in r.stdout
+    console = [l for l in r.stderr.splitlines() if "CONSOLE" in l and ("Error" in l or "error" in l)]
+    assert not console
