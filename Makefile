@@ -26,7 +26,10 @@ test: $(TEST_STAMP)
 	$(PY) -m pytest
 
 bench: $(TEST_STAMP)
+	$(PY) -m pip install -q fpfind
 	$(PY) bench/network.py
+	$(PY) bench/static.py
+	$(PY) bench/sweep.py
 
 clean:
 	rm -rf $(VENV)

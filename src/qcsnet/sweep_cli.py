@@ -49,9 +49,10 @@ def sweep(
         typer.echo(json.dumps([_clean(s) for s in summaries]))
         return
     keys = list(spec.grid)
-    typer.echo("  ".join(f"{k:>24}" for k in keys) + f"  {'mean % sync':>12} {'min % sync':>11} {'max gap h':>10}")
+    width = {k: max(len(k), 10) for k in keys}
+    typer.echo("  ".join(f"{k:>{width[k]}}" for k in keys) + f"  {'mean % sync':>12} {'min % sync':>11} {'max gap h':>10}")
     for s in summaries:
         gap = "never" if s["longest_gap_h_max"] is None else f"{s['longest_gap_h_max']:.2f}"
-        typer.echo("  ".join(f"{s[k]:>24g}" for k in keys)
+        typer.echo("  ".join(f"{s[k]:>{width[k]}g}" for k in keys)
                    + f"  {s['percent_connected_mean']:>12.2f} {s['percent_connected_min']:>11.2f} {gap:>10}")
     typer.echo(f"wrote {out / 'sweep.nc'}")
