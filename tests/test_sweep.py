@@ -6,6 +6,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -123,3 +124,14 @@ def test_unwritable_out_and_unreachable_scheduler(tmp_path, capsys):
     assert main(["sweep", str(f), "--out", str(tmp_path / "o"), "--executor", "tcp://127.0.0.1:9"]) == 2
     assert time.perf_counter() - t0 < 20
     assert "cannot reach the Dask scheduler within 10 s" in capsys.readouterr().err
+
+
+def test_rc_auto_sweep_records_the_derived_cutoff_per_point():
+    base = {**BASE, "rc": "auto", "acquisition": {"estimator": "best", "trials": 10}}
+    spec = parse_sweep({"base": base, "grid": {"source_rate_hz": [1e6, 1e7]}}, "auto")
+    ds = run_sweep(spec)
+    assert "rc_ebits_s" not in ds["percent_connected"].dims
+    rc = ds["rc_ebits_s"].values
+    assert rc.shape == (2,) and np.all(rc > 0)
+    # a weaker source has less background, so its cut-off rate is lower (photon level)
+    assert rc[0] < rc[1]

@@ -28,10 +28,16 @@ def save(fig, path, dpi=110):
 
 def plot_sweep(ds, path):
     """Percent of time synchronised against the swept parameters (line or map)."""
-    swept = [d for d in ds["percent_connected_mean"].dims]
+    ds = ds.squeeze()  # axes of one value (a single R_c, say) are not worth a dimension
+    swept = list(ds["percent_connected_mean"].dims)
     fig = new_figure()
     ax = fig.add_subplot()
     v = ds["percent_connected_mean"]
+    if not swept:
+        ax.bar([0], [float(v)], color="k")
+        ax.set_ylabel("mean time synchronised [%]")
+        save(fig, path)
+        return
     for d in swept[2:]:
         v = v.isel({d: 0})
     if len(swept) == 1:

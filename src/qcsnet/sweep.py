@@ -257,9 +257,10 @@ def sweep_dataset(spec: SweepSpec, done: dict):
     import xarray as xr
 
     first = next(iter(done.values()))
+    auto_rc = spec.base.get("rc") == "auto" and "rc" not in spec.grid  # R_c derived per point
     extra = {}
     for col in ("altitude_km", "rc_ebits_s", "tau_s"):
-        if _swept_column(col) not in spec.grid:
+        if _swept_column(col) not in spec.grid and not (col == "rc_ebits_s" and auto_rc):
             values = sorted({r[col] for r in first})
             if len(values) > 1 or col == "rc_ebits_s":
                 extra[col] = values
@@ -267,21 +268,21 @@ def sweep_dataset(spec: SweepSpec, done: dict):
     dims = [_dim_name(k) for k in spec.grid] + list(extra) + ["pair"]
     shape = spec.shape + tuple(len(v) for v in extra.values()) + (len(pairs),)
     data = {c: np.full(shape, np.nan) for c in FIGURES}
-    rc_used = np.full(spec.shape + tuple(len(v) for v in extra.values()), np.nan)
+    cutoff = np.full(spec.shape, np.nan)
     for idx, rows in done.items():
         for r in rows:
-            sub = tuple(values.index(r[col]) if col != "rc_ebits_s" or r[col] in values else 0
-                        for col, values in extra.items())
+            sub = tuple(values.index(r[col]) for col, values in extra.items())
             j = pairs.index(r["pair"])
             for c in FIGURES:
                 v = r[c]
                 data[c][idx + sub + (j,)] = np.nan if v is None else v
-            if extra:
-                rc_used[idx + sub] = r["rc_ebits_s"]
+            cutoff[idx] = r["rc_ebits_s"]
     coords = {_dim_name(k): np.array(v) for k, v in spec.grid.items()}
     coords.update({k: np.array(v) for k, v in extra.items()})
     coords["pair"] = np.array(pairs, dtype=object).astype(str)
     ds = xr.Dataset({c: (dims, a) for c, a in data.items()}, coords=coords)
+    if auto_rc:
+        ds["rc_ebits_s"] = ([_dim_name(k) for k in spec.grid], cutoff)
     ds["percent_connected_mean"] = ds["percent_connected"].mean("pair")
     ds["percent_connected_min"] = ds["percent_connected"].min("pair")
     ds["longest_gap_h_max"] = ds["longest_gap_h"].max("pair", skipna=False)
@@ -289,6 +290,8 @@ def sweep_dataset(spec: SweepSpec, done: dict):
     for c in ds.data_vars:
         ds[c].attrs["units"] = "dB" if "loss_db" in c else units.get(c.split("_mean")[0].split("_min")[0]
                                                                         .split("_max")[0], "")
+    if auto_rc:
+        ds["rc_ebits_s"].attrs.update(units="1/s", long_name="cut-off rate derived from the photon level")
     ds.attrs.update(sweep=spec.name, base=json.dumps(spec.base), grid=json.dumps(spec.grid))
     return ds
 
