@@ -198,17 +198,20 @@ def format_validation_error(exc: ValidationError) -> str:
     return "; ".join(parts)
 
 
+def read_toml(path, what="scenario") -> dict:
+    """A TOML file as a dict, or a one-line ConfigError naming the file."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"{what} file {str(p)!r} does not exist or is not a file")
+    try:
+        return tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{what} file {str(p)!r} is not valid TOML: {exc}") from None
+
+
 def load_scenario(path: str | Path | None, overrides: dict | None = None) -> NetworkScenario:
     """Read a TOML scenario (or the defaults), apply CLI overrides, validate."""
-    data = {}
-    if path is not None:
-        p = Path(path)
-        if not p.is_file():
-            raise ConfigError(f"scenario file {str(p)!r} does not exist or is not a file")
-        try:
-            data = tomllib.loads(p.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"scenario file {str(p)!r} is not valid TOML: {exc}") from None
+    data = read_toml(path) if path is not None else {}
     for k, v in (overrides or {}).items():
         if isinstance(v, dict) and isinstance(data.get(k), dict):
             data[k] = {**data[k], **v}  # a CLI flag changes one key of a table

@@ -25,14 +25,13 @@ import hashlib
 import itertools
 import json
 import math
-import tomllib
 from concurrent.futures import Executor, Future, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .config import AcquisitionConfig, ConfigError, HardwareConfig, NetworkScenario, load_scenario
+from .config import AcquisitionConfig, ConfigError, HardwareConfig, NetworkScenario, load_scenario, read_toml
 from .io import atomic_write_text, ensure_dir, write_netcdf
 from .scenario import FIGURE_COLUMNS
 
@@ -107,14 +106,7 @@ def parse_sweep(data: dict, name="sweep") -> SweepSpec:
 
 def load_sweep(path) -> SweepSpec:
     """Read and validate a sweep TOML file."""
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"sweep file {str(p)!r} does not exist or is not a file")
-    try:
-        data = tomllib.loads(p.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"sweep file {str(p)!r} is not valid TOML: {exc}") from None
-    return parse_sweep(data, p.stem)
+    return parse_sweep(read_toml(path, "sweep"), Path(path).stem)
 
 
 def point_scenario(spec: SweepSpec, point: dict) -> NetworkScenario:
