@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .constants import EARTH_RADIUS_M, EARTH_ROTATION_RAD_S
+from .constants import EARTH_RADIUS_M
 from .geometry import (central_angle_rad, eci_to_ecef, orbital_period_s, range_and_elevation, satellite_eci,
                        station_ecef)
 from .hardware import LinkHardware
@@ -147,7 +147,6 @@ def shadow(altitude_km=500.0, rc_hz=200.0, tau_s=0.0, hardware: LinkHardware | N
         swept_area_km2=float(np.sum(cell_area[ds["swept"].values])),
         ground_speed_km_s=math.degrees(swept_angle) / max(tau_s, 1e-12) * math.pi / 180 * EARTH_RADIUS_M / 1e3
         if tau_s > 0 else float("nan"),
-        earth_rotation_rad_s=EARTH_ROTATION_RAD_S,
     )
     return ds
 

@@ -234,8 +234,12 @@ def _completed(executor, todo):
             yield task, evaluate_point(task[2].model_dump_json())
         return
     futures = {executor.submit(evaluate_point, task[2].model_dump_json()): task for task in todo}
-    for fut in as_completed(futures):
-        yield futures[fut], fut.result()
+    try:
+        for fut in as_completed(futures):
+            yield futures[fut], fut.result()
+    finally:  # interrupted or failed: do not leave queued points running behind our back
+        for fut in futures:
+            fut.cancel()
 
 
 def _json_default(v):
