@@ -162,16 +162,19 @@ def significance(n_gate, mu, looks):
     return float(stats.norm.isf(p_global)) if p_global > 0 else float(stats.norm.isf(1e-300))
 
 
-def _lag_result(w, est, y, sel, sigma, res, z, looks_ok, fit_drift):
+def gate_half_width_ps(sigma_ps, resolution_ps):
+    """Half-width of the refinement gate: 3 sigma, at least one resolution step [ps]."""
+    return max(3.0 * sigma_ps, float(resolution_ps))
+
+
+def _lag_result(w, est, y, sel, sigma, res, gate, z, ok, fit_drift):
     n_gate = int(sel.sum())
-    gate = max(3.0 * sigma, res)
     mu = w.density_per_ps * 2 * gate
     n_sig = max(n_gate - mu, 0.0)
     resid = w.lags_ps[sel] - y * w.time_ps[sel] - est
     spread = float(np.std(resid)) if n_gate > 1 else sigma
     lag_std = max(spread, 0.3 * res) / math.sqrt(max(n_sig, 1.0))
     snr = (n_gate - mu) / math.sqrt(max(mu, 1e-12))
-    ok = looks_ok
     return LagEstimate(est if ok else float("nan"), ok, snr, z, lag_std if ok else float("nan"),
                        y if fit_drift else 0.0, n_sig, extra={} if ok else {"reason": "no significant peak"})
 
@@ -202,11 +205,11 @@ def best(local_ps, remote_ps, *, resolution_ps=50, lag_window_ps=(-2_000_000, 2_
     duration = float(np.ptp(w.time_ps)) if w.time_ps.size > 1 else 0.0
     drifts = drift_grid(max_drift, duration, sigma)
     centre, y, _ = detect(w.lags_ps, w.time_ps, w.lo_ps, w.hi_ps, sigma, res, drifts)
-    gate = max(3.0 * sigma, res)
+    gate = gate_half_width_ps(sigma, res)
     est, y, sel = refine(w.lags_ps, w.time_ps, centre, y, gate, drifts.size > 1, max_drift)
     looks = max(1.0, (w.hi_ps - w.lo_ps) / (2 * gate)) * drifts.size * w.trials_factor
     z = significance(int(sel.sum()), w.density_per_ps * 2 * gate, looks)
-    return _lag_result(w, est, y, sel, sigma, res, z, z >= min_significance, drifts.size > 1)
+    return _lag_result(w, est, y, sel, sigma, res, gate, z, z >= min_significance, drifts.size > 1)
 
 
 def best_two_way(alice_local, alice_remote, bob_local, bob_remote, *, round_trip_ps=0.0,
@@ -224,7 +227,7 @@ def best_two_way(alice_local, alice_remote, bob_local, bob_remote, *, round_trip
     check_streams(bob_local, alice_remote, sorted_check)
     res = float(resolution_ps)
     sigma = lag_sigma_ps(jitter_fwhm_ps, res)
-    gate = max(3.0 * sigma, res)
+    gate = gate_half_width_ps(sigma, res)
     ab = window_lags(alice_local, bob_remote, lag_window_ps, acquisition_s, max_window_pairs)
     ba = window_lags(bob_local, alice_remote, lag_window_ps, acquisition_s, max_window_pairs)
     half = 0.5 * float(round_trip_ps)
@@ -248,6 +251,6 @@ def best_two_way(alice_local, alice_remote, bob_local, bob_remote, *, round_trip
     looks = max(1.0, (hi - lo) / (2 * gate)) * n_eps * drifts.size * max(ab.trials_factor, ba.trials_factor)
     z = significance(n_gate, mu, looks)
     ok = bool(z >= min_significance and sel_ab.any() and sel_ba.any())
-    r_ab = _lag_result(ab, est_ab, y_ab, sel_ab, sigma, res, z, ok, fit)
-    r_ba = _lag_result(ba, est_ba, y_ba, sel_ba, sigma, res, z, ok, fit)
+    r_ab = _lag_result(ab, est_ab, y_ab, sel_ab, sigma, res, gate, z, ok, fit)
+    r_ba = _lag_result(ba, est_ba, y_ba, sel_ba, sigma, res, gate, z, ok, fit)
     return OffsetEstimate(0.5 * (r_ab.lag_ps - r_ba.lag_ps), r_ab.lag_ps + r_ba.lag_ps, ok, r_ab, r_ba)
