@@ -17,6 +17,11 @@ from .hardware import LinkHardware
 from .stations import GroundStation, parse_station
 
 
+def alternating_tilts(tilt_deg: float, orbits: int) -> list[float]:
+    """The paper's design of ``orbits`` planes tilted alternately +T and -T [deg]."""
+    return [tilt_deg if k % 2 == 0 else -tilt_deg for k in range(int(orbits))]
+
+
 class ConfigError(ValueError):
     """A scenario value is not allowed; the message is one line naming field and value."""
 
@@ -159,7 +164,7 @@ class NetworkScenario(_Model):
             elif self.walker:
                 c = walker_from_notation(self.walker, alt_m)
             else:
-                tilts = self.tilt_deg or [50.0 if k % 2 == 0 else -50.0 for k in range(self.orbits)]
+                tilts = self.tilt_deg or alternating_tilts(50.0, self.orbits)
                 if len(tilts) == 1 and self.orbits > 1:
                     # one tilt for all: spread the planes evenly in RAAN
                     c = Constellation(tuple(OrbitalPlane(alt_m, 90.0 - tilts[0], self.raan_deg + 360.0 * k / self.orbits,

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import AcquisitionConfig, ConfigError, HardwareConfig, NetworkScenario, load_scenario, read_toml
+from .config import AcquisitionConfig, alternating_tilts, ConfigError, HardwareConfig, NetworkScenario, load_scenario, read_toml
 from .io import atomic_write_text, ensure_dir, write_netcdf
 from .scenario import FIGURE_COLUMNS
 
@@ -120,14 +120,13 @@ def point_scenario(spec: SweepSpec, point: dict) -> NetworkScenario:
             data[key] = [value]
         elif key == "tilt_deg":
             orbits = int(point.get("orbits", data.get("orbits", 2)))
-            data[key] = [value if k % 2 == 0 else -value for k in range(orbits)]
+            data[key] = alternating_tilts(value, orbits)
         elif key in ("orbits", "sats_per_orbit"):
             if not float(value).is_integer():
                 raise ConfigError(f"grid.{key} = {value!r} is not allowed; it must be a whole number")
             data[key] = int(value)
             if key == "orbits" and "tilt_deg" not in point and "tilt_deg" in data:
-                t = abs(data["tilt_deg"][0])
-                data["tilt_deg"] = [t if k % 2 == 0 else -t for k in range(int(value))]
+                data["tilt_deg"] = alternating_tilts(abs(data["tilt_deg"][0]), int(value))
         else:
             data[key] = value
     data.pop("rc_estimator", None)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .config import NetworkScenario, load_scenario
+from .config import NetworkScenario, alternating_tilts, load_scenario
 from .traces import connection_rates, hold_over_samples, sync_trace, time_grid_s
 
 PANELS = ("tau_s", "sats_per_orbit", "orbits", "tilt_deg")
@@ -72,12 +72,11 @@ def _variant(cfg: NetworkScenario, panel, value):
     if panel == "tau_s":
         data["tau_s"] = [float(value)]
     elif panel == "tilt_deg":
-        data["tilt_deg"] = [value if k % 2 == 0 else -value for k in range(cfg.orbits)]
+        data["tilt_deg"] = alternating_tilts(value, cfg.orbits)
     else:
         if not float(value).is_integer() or value < 1:
             raise ValueError(f"{panel} = {value!r} is not allowed; it must be a whole number >= 1")
         data[panel] = int(value)
         if panel == "orbits" and cfg.tilt_deg is not None:
-            t = abs(cfg.tilt_deg[0])
-            data["tilt_deg"] = [t if k % 2 == 0 else -t for k in range(int(value))]
+            data["tilt_deg"] = alternating_tilts(abs(cfg.tilt_deg[0]), int(value))
     return load_scenario(None, data)
