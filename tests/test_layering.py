@@ -19,10 +19,11 @@ SRC = Path(qcsnet.__file__).resolve().parent
 HEAVY = ("typer", "pydantic", "matplotlib", "xarray")
 
 # package -> the qcsnet packages its modules may import (besides itself)
-BASE = {"qcsnet.constants", "qcsnet.errors"}
+BASE = {"qcsnet.constants", "qcsnet.errors", "qcsnet.budget"}
 ALLOWED = {
     "qcsnet.constants": set(),
     "qcsnet.errors": set(),
+    "qcsnet.budget": {"qcsnet.errors"},
     "qcsnet.data": set(),  # shipped data files only
     "qcsnet.network": BASE,
     "qcsnet.photon": BASE,

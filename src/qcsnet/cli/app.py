@@ -10,6 +10,7 @@ from typing import Optional
 
 import typer
 
+from qcsnet.budget import set_max_memory
 from qcsnet.errors import InputError
 from qcsnet.output.files import json_number
 
@@ -22,10 +23,14 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=N
 
 
 @app.callback()
-def _root(debug: bool = typer.Option(False, "--debug", help="Show the traceback of an internal error.")):
+def _root(debug: bool = typer.Option(False, "--debug", help="Show the traceback of an internal error."),
+          max_memory: Optional[str] = typer.Option(
+              None, "--max-memory", help="Memory budget, e.g. 4GiB, 500MB or 50% of the available memory "
+              "(default: QCSNET_MAX_MEMORY, else 50% of the available memory); larger runs are refused.")):
     """qcsnet: satellite networks for quantum clock synchronization."""
     if debug or os.environ.get("QCSNET_DEBUG", "") not in ("", "0"):
         STATE["debug"] = True
+    set_max_memory(max_memory)
 
 
 def parse_floats(text: Optional[str], field: str) -> Optional[list[float]]:
