@@ -8,32 +8,54 @@ from typing import Optional
 import typer
 
 from qcsnet.cli.app import app, echo_json
+from qcsnet.errors import InputError
 from qcsnet.output.plots import label
+from qcsnet.sweep.spec import DEFAULT_MAX_POINTS
 
 
 @app.command()
 def sweep(
     sweep_file: Path = typer.Argument(..., help="Sweep TOML: [base] scenario and [grid] parameter = [values]."),
     executor: str = typer.Option("serial", help="serial | processes | dask | tcp://HOST:PORT | SCHEDULER.json."),
-    workers: Optional[int] = typer.Option(None, help="Workers for processes / dask (default: CPUs)."),
+    workers: Optional[int] = typer.Option(None, help="Workers for processes / dask (default: CPUs; more are capped "
+                                                     "at the CPUs unless --force-workers)."),
+    force_workers: bool = typer.Option(False, "--force-workers", help="Start --workers processes even when they "
+                                                                       "outnumber the CPUs."),
+    max_points: int = typer.Option(DEFAULT_MAX_POINTS, help="Refuse grids with more points than this."),
+    yes: bool = typer.Option(False, "--yes", help="Run a grid of any size (no --max-points limit)."),
     out: Optional[Path] = typer.Option(None, help="Results folder (default: ./<sweep name>-sweep); resumes there."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object per grid point."),
     plot: bool = typer.Option(True, "--plot/--no-plot", help="Draw sweep.png beside sweep.nc."),
 ):
     """Run a grid of network designs; write OUT/sweep.nc (one dimension per parameter)."""
+    import math
+
     from qcsnet.output.files import ensure_dir
     from qcsnet.sweep import load_sweep, open_executor, point_summary, run_sweep
+    from qcsnet.sweep.executors import Terminated, terminate_as_interrupt
+    from qcsnet.sweep.spec import WARN_POINTS
 
-    spec = load_sweep(sweep_file)
+    if max_points < 1:
+        raise InputError(f"max_points = {max_points} is not allowed; it must be an integer >= 1")
+    spec = load_sweep(sweep_file, None if yes else max_points)
+    n = math.prod(spec.shape)
+    if n > WARN_POINTS:
+        typer.echo(f"qcsnet: warning: the grid has {n:,} points; this may take a while (progress below)", err=True)
     out = ensure_dir(out if out is not None else Path(f"{spec.name}-sweep"))
     summaries = []
-    with open_executor(executor, workers) as ex:
-        ds = run_sweep(spec, ex, out, progress=True,
-                       on_point=lambda p, rows: summaries.append(point_summary(p, rows)))
-    if plot:
+
+    def figure(ds, folder):
         from qcsnet.output.plots import plot_sweep, save_plot
 
-        save_plot(out / "sweep.png", plot_sweep, ds)
+        save_plot(folder / "sweep.png", plot_sweep, ds)
+
+    try:
+        with terminate_as_interrupt(), open_executor(executor, workers, force_workers=force_workers) as ex:
+            run_sweep(spec, ex, out, progress=True, extra_files=figure if plot else None,
+                      on_point=lambda p, rows: summaries.append(point_summary(p, rows)))
+    except Terminated as exc:
+        typer.echo(f"qcsnet: terminated ({exc}); finished results are saved", err=True)
+        raise typer.Exit(128 + exc.signum) from None
     if as_json:
         echo_json(summaries)
         return

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from qcsnet.errors import InputError
 from qcsnet.network.metrics import figure_units, figures_arrays
 from qcsnet.sweep.spec import SweepSpec
 
@@ -36,6 +37,8 @@ def sweep_dataset(spec: SweepSpec, done: dict):
     derived = [c for c, key in (("rc_ebits_s", "rc"), ("tau_s", "tau_s"))
                if spec.base.get(key) == "auto" and key not in spec.grid]
     swept = [_dim_name(k) for k in spec.grid]
+    for rows in done.values():
+        _check_distinct(rows)
     points = {idx: figures_arrays(rows) for idx, rows in done.items()}
     first_axes, _ = next(iter(points.values()))
     # an axis stays when it is not swept and the base holds several values (R_c always, unless derived)
@@ -80,6 +83,8 @@ def timing_sweep_dataset(spec: SweepSpec, done: dict):
 
     first = next(iter(done.values()))
     stations = [r["station"] for r in first]
+    if len(set(stations)) != len(stations):
+        raise InputError(f"stations = {stations!r} repeats a name; every station needs its own name")
     taus = list(first[0]["mtie_ns"])
     swept = [_dim_name(k) for k in spec.grid]
     data = {c: np.full(spec.shape + (len(stations),), np.nan) for c in TIMING_COLUMNS}
@@ -99,6 +104,19 @@ def timing_sweep_dataset(spec: SweepSpec, done: dict):
     out["percent_within_precision_mean"] = out["percent_within_precision"].mean("station").assign_attrs(units="%")
     out.attrs.update(sweep=spec.name, kind=spec.kind, base=json.dumps(spec.base), grid=json.dumps(spec.grid))
     return out
+
+
+def _check_distinct(rows) -> None:
+    """Refuse rows that would share one cell of the Dataset (two pairs with one name would
+    otherwise merge, one holding the other's value)."""
+    seen = set()
+    for r in rows:
+        get = r.get if isinstance(r, dict) else lambda c, r=r: getattr(r, c)
+        key = tuple(get(c) for c in ("altitude_km", "rc_ebits_s", "tau_s", "pair"))
+        if key in seen:
+            raise InputError(f"pair = {key[3]!r} names two station pairs (a station name contains '/'); rename "
+                             "the stations so that every pair has its own name")
+        seen.add(key)
 
 
 def _dim_name(key):

@@ -9,18 +9,79 @@
 - ``SCHEDULER.json``: join the Dask scheduler described by that scheduler file.
 
 Joining a cluster gives up after ``timeout_s`` (10 s) with a one-line error instead of hanging.
+
+**Workers die with their parent.** Each ``processes`` worker, when it starts, asks the
+kernel to kill it when its parent dies (Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``), and
+watches its parent from a thread (``os.getppid()`` changes when the parent dies: the
+portable fallback), so a SIGKILL of the sweep leaves no worker behind. Workers ignore
+SIGINT (a Ctrl-C reaches the whole process group; the parent shuts them down), point
+their stdout at ``/dev/null`` (a worker has nothing to print there, and a caller reading
+the sweep's stdout sees EOF when the sweep ends) and close their copies of the output
+folder's lock. While the pool is open, SIGTERM (and SIGHUP) raise :class:`Terminated` in
+the parent, and any exception leaving the pool terminates its workers at once instead of
+waiting for the points they are computing.
+
+``workers`` above the CPUs this process may use is capped at that count with a one-line
+warning, unless ``force_workers`` (``--force-workers``), which allows up to
+:data:`MAX_WORKERS_PER_CPU` per CPU.
 """
 
 from __future__ import annotations
 
 import contextlib
+import multiprocessing
 import os
+import signal
+import sys
+import threading
+import time
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from pathlib import Path
 
 from qcsnet.errors import InputError
+from qcsnet.output.files import close_inherited_locks
 
 EXECUTORS = ("serial", "processes", "dask", "tcp://HOST:PORT", "SCHEDULER.json")
+MAX_WORKERS_PER_CPU = 16  # the ceiling even with force_workers
+PARENT_POLL_S = 0.2  # how often a worker checks that its parent is alive
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP arrived: stop like Ctrl-C (finished points are saved)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def usable_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the system has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def check_workers(workers, force: bool = False, warn=None) -> int | None:
+    """``workers`` as allowed (module docstring): None stays None (one per CPU)."""
+    if workers is None:
+        return None
+    cpus = usable_cpus()
+    ceiling = MAX_WORKERS_PER_CPU * cpus
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError(f"workers = {workers!r} is not allowed; it must be an integer from 1 to {cpus} (the CPUs)")
+    if workers > cpus and not force:
+        (warn or _warn)(f"workers = {workers} is more than the {cpus} CPUs; using {cpus} "
+                        f"(give --force-workers to start {workers})")
+        return cpus
+    if workers > ceiling:
+        raise InputError(f"workers = {workers} is not allowed; even with --force-workers at most {ceiling} "
+                         f"({MAX_WORKERS_PER_CPU} per CPU)")
+    return workers
+
+
+def _warn(msg: str) -> None:
+    print(f"qcsnet: warning: {msg}", file=sys.stderr, flush=True)
 
 
 def _dask():
@@ -45,23 +106,103 @@ class SerialExecutor(Executor):
 
 
 @contextlib.contextmanager
-def open_executor(name: str = "serial", workers: int | None = None, timeout_s: float = 10.0):
+def terminate_as_interrupt():
+    """While open (in the main thread): SIGTERM and SIGHUP raise :class:`Terminated`, so the
+    code unwinds as on Ctrl-C (pools shut down, finished results kept)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    signums = [s for s in (getattr(signal, "SIGTERM", None), getattr(signal, "SIGHUP", None)) if s is not None]
+
+    def handler(signum, frame):
+        raise Terminated(signum)
+
+    previous = {}
+    for s in signums:
+        with contextlib.suppress(OSError, ValueError):
+            previous[s] = signal.signal(s, handler)
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            with contextlib.suppress(OSError, ValueError, TypeError):
+                signal.signal(s, h)
+
+
+def _worker_init(parent_pid: int, start_method: str) -> None:
+    """First thing in each worker process (module docstring)."""
+    close_inherited_locks()
+    with contextlib.suppress(OSError, ValueError):
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    watched = os.getppid()
+    if start_method in ("fork", "spawn") and watched != parent_pid:
+        os._exit(1)  # the parent died before the death signal was armed
+    threading.Thread(target=_watch_parent, args=(watched,), name="qcsnet-parent-watch", daemon=True).start()
+    with contextlib.suppress(OSError):
+        devnull = os.open(os.devnull, os.O_RDWR)
+        for fd in (0, 1):
+            os.dup2(devnull, fd)
+        os.close(devnull)
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(PARENT_POLL_S)
+    os._exit(1)  # orphaned: nobody will read this point's result
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel what is queued and end the workers now (not after their current points)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        with contextlib.suppress(Exception):
+            p.terminate()
+    deadline = time.monotonic() + 2.0
+    for p in procs:
+        with contextlib.suppress(Exception):
+            p.join(max(0.0, deadline - time.monotonic()))
+            if p.is_alive():
+                p.kill()
+                p.join(1.0)
+
+
+@contextlib.contextmanager
+def process_pool(workers: int | None = None):
+    """A ``ProcessPoolExecutor`` whose workers die with this process (module docstring)."""
+    ctx = multiprocessing.get_context()
+    pool = ProcessPoolExecutor(max_workers=workers or usable_cpus(), mp_context=ctx, initializer=_worker_init,
+                               initargs=(os.getpid(), ctx.get_start_method()))
+    try:
+        with terminate_as_interrupt():
+            yield pool
+    except BaseException:
+        _stop_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+@contextlib.contextmanager
+def open_executor(name: str = "serial", workers: int | None = None, timeout_s: float = 10.0,
+                  force_workers: bool = False):
     """Yield the executor ``name`` names (module docstring); close it on exit. ``workers``
-    defaults to the CPU count and may not exceed it (more processes than cores only thrash)."""
-    cpus = os.cpu_count() or 1
-    if workers is not None and name in ("processes", "dask"):
-        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-            raise InputError(f"workers = {workers!r} is not allowed; it must be an integer from 1 to {cpus} (the CPUs)")
-        if workers > cpus:
-            raise InputError(f"workers = {workers} is more than the {cpus} CPUs of this machine; give at most {cpus}")
+    defaults to the CPU count and is capped at it unless ``force_workers``."""
+    if name in ("processes", "dask"):
+        workers = check_workers(workers, force_workers)
     if name == "serial":
         yield SerialExecutor()
     elif name == "processes":
-        with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
+        with process_pool(workers) as pool:
             yield pool
     elif name == "dask":
         Client, LocalCluster = _dask()
-        with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+        with LocalCluster(n_workers=workers or usable_cpus(), threads_per_worker=1, processes=True,
                           dashboard_address=None) as cluster, Client(cluster) as client:
             yield client.get_executor()
     elif name.startswith(("tcp://", "tls://", "inproc://")) or name.endswith(".json"):

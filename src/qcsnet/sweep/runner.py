@@ -5,6 +5,11 @@ a hash of its full scenario, so an interrupted sweep resumes without recomputing
 losing any point; the grid then becomes one xarray Dataset (``OUT/sweep.nc``,
 :mod:`qcsnet.sweep.dataset`). Points are deterministic, so results do not depend on the
 executor or the number of workers.
+
+``OUT`` is one run's set (:func:`qcsnet.output.files.output_set`): ``sweep.nc`` (and the
+files ``extra_files`` adds, the CLI's ``sweep.png``) appear together when the sweep ends,
+and ``points/`` is the set's cache, used in place (the folder is locked while a sweep
+runs, so two sweeps never share it).
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from qcsnet.output.files import atomic_write_text, ensure_dir, write_netcdf
+from qcsnet.output.files import atomic_write_text, ensure_dir, output_set, write_netcdf
 from qcsnet.scenario import NetworkScenario, run_scenario, run_timing_scenario
 from qcsnet.sweep.dataset import sweep_dataset
 from qcsnet.sweep.executors import SerialExecutor
@@ -33,7 +38,7 @@ def evaluate_point(scenario_json: str, kind: str = "network") -> list[dict]:
 
 
 def run_sweep(spec: SweepSpec, executor: Executor | None = None, out: Path | str | None = None,
-              progress=False, on_point=None):
+              progress=False, on_point=None, extra_files=None):
     """Run every grid point not already finished in ``out``; return the sweep Dataset.
 
     Parameters
@@ -46,9 +51,23 @@ def run_sweep(spec: SweepSpec, executor: Executor | None = None, out: Path | str
         Folder for finished points (``points/``) and ``sweep.nc``; enables resuming.
     on_point : callable, optional
         Called as ``on_point(params, rows)`` for each point in grid order at the end.
+    extra_files : callable, optional
+        Called as ``extra_files(ds, folder)`` to write more files of this run's set (a
+        figure) into ``folder`` beside ``sweep.nc``; they appear in ``out`` together.
     """
+    if out is None:
+        return _run(spec, executor, None, progress, on_point)
+    with output_set(out, "sweep", keep=("points",), replaces=("sweep.nc", "sweep.png")) as staged:
+        ds = _run(spec, executor, Path(out), progress, on_point)
+        write_netcdf(ds, staged / "sweep.nc")
+        if extra_files is not None:
+            extra_files(ds, staged)
+    return ds
+
+
+def _run(spec, executor, out, progress, on_point):
     executor = executor or SerialExecutor()
-    points_dir = ensure_dir(Path(out) / "points") if out is not None else None
+    points_dir = ensure_dir(out / "points") if out is not None else None
     if points_dir is not None:
         for stale in points_dir.glob(".*.tmp"):  # left by a run killed mid-write
             stale.unlink(missing_ok=True)
@@ -81,8 +100,6 @@ def run_sweep(spec: SweepSpec, executor: Executor | None = None, out: Path | str
         if bar is not None:
             bar.close()
     ds = sweep_dataset(spec, done)
-    if out is not None:
-        write_netcdf(ds, Path(out) / "sweep.nc")
     if on_point is not None:
         for idx, point in spec.points():
             on_point(point, done[idx])

@@ -19,6 +19,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from qcsnet.budget import check_allocation
 from qcsnet.errors import InputError
 from qcsnet.network.constellation import alternating_tilts
 from qcsnet.network.traces import time_grid_size
@@ -29,7 +30,8 @@ from qcsnet.scenario.schema import TimingConfig
 _TABLES = {"hardware": HardwareConfig, "acquisition": AcquisitionConfig, "timing": TimingConfig}
 KINDS = ("network", "timing")  # a point's result: network figures of merit, or stations' time errors
 _LIST_KEYS = {"altitude_km", "tau_s", "rc"}
-TEXT_KEYS = {"satellite_clock", "timing.ground_clock"}  # grid keys whose values are names
+TEXT_KEYS = {"satellite_clock", "timing.ground_clock", "hardware.aperture_reading",
+             "acquisition.estimator"}  # grid keys whose values are names
 
 
 @dataclass
@@ -69,38 +71,111 @@ def canonical_name(name: str) -> str:
     raise InputError(f"grid parameter {name!r} is not known; allowed are {', '.join(allowed)}")
 
 
-def parse_sweep(data: dict, name="sweep") -> SweepSpec:
-    """Validate a sweep (the TOML's tables as a dict) into a :class:`SweepSpec`."""
+DEFAULT_MAX_POINTS = 10_000  # larger grids are refused unless asked for (--max-points, --yes)
+WARN_POINTS = 1_000  # larger grids are announced in one line
+BOOL_KEYS = {"j2"}  # grid keys whose values are true/false
+NOT_SWEPT = {  # scenario keys a grid cannot sweep, and why
+    "timing.reference": "the stations of the result change with it; run one sweep per reference",
+    "tle": "a TLE is a pair of element lines, not a design parameter; run one sweep per TLE",
+}
+ROW_BYTES = 2_000  # memory of one result row while a sweep runs (its dict and its JSON), for the budget
+
+
+def _type_name(v) -> str:
+    return {dict: "a table", list: "an array", str: "a string", bool: "a boolean", int: "a number",
+            float: "a number"}.get(type(v), type(v).__name__)
+
+
+def _flat_grid(grid_in: dict) -> list:
+    """(key as written, values) of the [grid] table; sub-tables (``[grid.hardware]`` or the
+    dotted key ``hardware.satellite_aperture_m = [...]``) give dotted keys."""
+    out = []
+    for key, values in grid_in.items():
+        if isinstance(values, dict) and key in _TABLES:
+            for sub, v in values.items():
+                if isinstance(v, dict):
+                    raise InputError(f"grid.{key}.{sub} is a table; give {key}.{sub} = [values]")
+                out.append((f"{key}.{sub}", v))
+        elif isinstance(values, dict):
+            canonical_name(key)  # unknown names get the list of allowed ones
+            raise InputError(f"grid.{key} is a table; give {key} = [values]")
+        else:
+            out.append((key, values))
+    return out
+
+
+def _is_whole(canon: str) -> bool:
+    if canon in ("orbits", "sats_per_orbit"):
+        return True
+    return "." in canon and _is_int_field(*canon.split(".", 1))
+
+
+def _grid_values(key: str, canon: str, values) -> list:
+    """One grid parameter's values, checked for their type (one-line errors)."""
+    if not isinstance(values, list):
+        values = [values]
+    if not values:
+        raise InputError(f"grid.{key} is empty; give at least one value")
+    for v in values:
+        if canon in TEXT_KEYS:
+            if not isinstance(v, str) or not v.strip():
+                raise InputError(f"grid.{key} = {v!r} is not allowed; give names (e.g. clock presets)")
+        elif canon in BOOL_KEYS:
+            if not isinstance(v, bool):
+                raise InputError(f"grid.{key} = {v!r} is not allowed; give true and/or false")
+        elif isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise InputError(f"grid.{key} = {v!r} is not a number ({_type_name(v)}); grid values must be numbers")
+        elif not math.isfinite(v):
+            raise InputError(f"grid.{key} = {v!r} is not allowed; grid values must be finite numbers")
+        elif _is_whole(canon) and not float(v).is_integer():
+            raise InputError(f"grid.{key} = {v!r} is not allowed; it must be a whole number")
+    if len({v.strip().lower() if isinstance(v, str) else v for v in values}) != len(values):
+        raise InputError(f"grid.{key} = {values!r} repeats a value")
+    return [v if canon in TEXT_KEYS | BOOL_KEYS else float(v) for v in values]
+
+
+def parse_sweep(data: dict, name="sweep", max_points: int | None = DEFAULT_MAX_POINTS) -> SweepSpec:
+    """Validate a sweep (the TOML's tables as a dict) into a :class:`SweepSpec`.
+
+    ``max_points`` refuses a larger grid before any point is built (None: no limit).
+    """
+    if not isinstance(data, dict):
+        raise InputError(f"sweep file: expected tables base, grid (and kind), not {_type_name(data)}")
     unknown = set(data) - {"base", "grid", "kind"}
     if unknown:
         raise InputError(f"sweep file: unknown table(s) {sorted(unknown)}; allowed are base, grid (and kind)")
     kind = data.get("kind", "network")
-    if kind not in KINDS:
+    if not isinstance(kind, str) or kind not in KINDS:
         raise InputError(f"sweep file: kind = {kind!r} is not known; allowed are {', '.join(KINDS)}")
     base = data.get("base", {})
+    if not isinstance(base, dict):
+        raise InputError(f"sweep file: base = {base!r} is not allowed; [base] must be a table of scenario keys "
+                         "(those of `qcsnet network --print-config`)")
     grid_in = data.get("grid")
+    if grid_in is not None and not isinstance(grid_in, dict):
+        raise InputError(f"sweep file: grid = {grid_in!r} is not allowed; [grid] must be a table of "
+                         "parameter = [values]")
     if not grid_in:
         raise InputError("sweep file: [grid] is empty; give at least one parameter = [values]")
-    grid = {}
-    for key, values in grid_in.items():
+    grid, written = {}, {}
+    for key, values in _flat_grid(grid_in):
+        if key in NOT_SWEPT:
+            raise InputError(f"grid.{key} cannot be swept: {NOT_SWEPT[key]}")
         canon = canonical_name(key)
-        if canon == "timing.reference":
-            raise InputError("grid.timing.reference cannot be swept: the stations of the result change with it; "
-                             "run one sweep per reference")
-        if not isinstance(values, list):
-            values = [values]
-        if not values:
-            raise InputError(f"grid.{key} is empty; give at least one value")
-        for v in values:
-            if canon in TEXT_KEYS:
-                if not isinstance(v, str) or not v.strip():
-                    raise InputError(f"grid.{key} = {v!r} is not allowed; give names (e.g. clock presets)")
-            elif isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise InputError(f"grid.{key} = {v!r} is not a number; grid values must be numbers")
-        if len({v.strip().lower() if isinstance(v, str) else v for v in values}) != len(values):
-            raise InputError(f"grid.{key} = {values!r} repeats a value")
-        grid[canon] = [v if canon in TEXT_KEYS else float(v) for v in values]
+        if canon in NOT_SWEPT:
+            raise InputError(f"grid.{canon} cannot be swept: {NOT_SWEPT[canon]}")
+        if canon in grid:
+            raise InputError(f"grid: {written[canon]} and {key} name the same parameter ({canon}); give it once")
+        grid[canon], written[canon] = _grid_values(key, canon, values), key
     spec = SweepSpec(base, grid, name, kind)
+    n = math.prod(spec.shape)
+    if max_points is not None and n > max_points:
+        raise InputError(f"sweep file: the grid has {n:,} points, more than max_points = {max_points:,}; give a "
+                         f"smaller grid, or --max-points {n} (or --yes) to run it")
+    first = point_scenario(spec, next(spec.points())[1])
+    _check_result_names(first, kind)
+    check_allocation(f"the sweep's results ({n:,} points x {_rows_per_point(first, kind):,} rows)",
+                     float(n) * _rows_per_point(first, kind) * ROW_BYTES, "give a smaller grid")
     for _, point in spec.points():  # every point must be a valid scenario (and, for timing, a valid timing run)
         cfg = point_scenario(spec, point)
         time_grid_size(cfg.days * 86400.0, cfg.step_s)
@@ -109,9 +184,33 @@ def parse_sweep(data: dict, name="sweep") -> SweepSpec:
     return spec
 
 
-def load_sweep(path) -> SweepSpec:
-    """Read and validate a sweep TOML file."""
-    return parse_sweep(read_toml(path, "sweep"), Path(path).stem)
+def _rows_per_point(cfg: NetworkScenario, kind: str) -> int:
+    n = len(cfg.stations)
+    if kind == "timing":
+        return max(n - 1, 1)
+    taus = 1 if cfg.tau_s == "auto" else len(cfg.tau_s)
+    rcs = 1 if cfg.rc == "auto" else len(cfg.rc)
+    return max(n * (n - 1) // 2, 1) * len(cfg.altitude_km) * taus * rcs
+
+
+def _check_result_names(cfg: NetworkScenario, kind: str) -> None:
+    """The Dataset's pair (or station) labels must be distinct: station names containing
+    ``/`` can make two pairs one label (``A/B`` + ``C`` and ``A`` + ``B/C``)."""
+    names = [s.name for s in cfg.build_stations()]
+    if kind == "timing":
+        return
+    seen = {}
+    for a, b in itertools.combinations(names, 2):
+        label = f"{a}/{b}"
+        if label in seen:
+            raise InputError(f"stations: the pairs {seen[label][0]!r} + {seen[label][1]!r} and {a!r} + {b!r} are "
+                             f"both named {label!r}; rename the stations so that no name contains '/'")
+        seen[label] = (a, b)
+
+
+def load_sweep(path, max_points: int | None = DEFAULT_MAX_POINTS) -> SweepSpec:
+    """Read and validate a sweep TOML file (``max_points`` as :func:`parse_sweep`)."""
+    return parse_sweep(read_toml(path, "sweep"), Path(path).stem, max_points)
 
 
 def point_scenario(spec: SweepSpec, point: dict) -> NetworkScenario:
