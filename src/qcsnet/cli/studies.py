@@ -10,7 +10,7 @@ import typer
 
 from qcsnet.cli.app import app, echo_json, parse_floats
 from qcsnet.errors import InputError
-from qcsnet.output.files import ensure_dir, write_netcdf
+from qcsnet.output.files import ensure_dir, output_set, write_netcdf
 from qcsnet.output.plots import save_plot
 
 RC = typer.Option("200", help="Cut-off rate R_c [ebits/s], or 'auto' (from the scenario's [acquisition]).")
@@ -50,8 +50,9 @@ def dual_link_command(
     ds = dual_link(parse_floats(distance_km, "distance_km"), parse_floats(altitude_km, "altitude_km"), rc_hz,
                    hardware)
     folder = _out(out, "dual-link")
-    write_netcdf(ds, folder / "dual_link.nc")
-    save_plot(folder / "dual_link.png", plot_dual_link, ds)
+    with output_set(folder, "dual-link") as staged:
+        write_netcdf(ds, staged / "dual_link.nc")
+        save_plot(staged / "dual_link.png", plot_dual_link, ds)
     if as_json:
         echo_json({
             "rc_ebits_s": rc_hz, "distance_km": ds["distance_km"].values.tolist(),
@@ -89,8 +90,9 @@ def shadow(
     hardware, rc_hz = _hardware_and_rc(scenario, rc)
     ds = shadow_study(altitude_km, rc_hz, tau_s, hardware, inclination_deg, lat_deg, lon_deg)
     folder = _out(out, "shadow")
-    write_netcdf(ds, folder / "shadow.nc")
-    save_plot(folder / "shadow.png", plot_shadow, ds, stations=marks)
+    with output_set(folder, "shadow") as staged:
+        write_netcdf(ds, staged / "shadow.nc")
+        save_plot(staged / "shadow.png", plot_shadow, ds, stations=marks)
     inside = [s.name for s, ok in zip(marks, covered(ds, [s.lat_deg for s in marks], [s.lon_deg for s in marks]),
                                       strict=True)
               if ok]
@@ -131,8 +133,9 @@ def traces(
         cfg = load_scenario(None, {**overrides, "stations": list(dict.fromkeys(stations + names))})
     ds = pair_traces(cfg, names, panel, parse_floats(values, "values") if values else None)
     folder = _out(out, "traces")
-    write_netcdf(ds, folder / "traces.nc")
-    save_plot(folder / "traces.png", plot_traces, ds)
+    with output_set(folder, "traces") as staged:
+        write_netcdf(ds, staged / "traces.nc")
+        save_plot(staged / "traces.png", plot_traces, ds)
     label = ds.attrs["panel"]
     rows = [{label: float(v), **{f"percent_synchronised_{s}": float(ds["percent_synchronised"].sel({label: v,
                                                                                               "station": s}))
