@@ -11,7 +11,7 @@ import typer
 
 from qcsnet.cli.app import app, echo_json
 from qcsnet.errors import InputError
-from qcsnet.output.files import ensure_dir, write_netcdf
+from qcsnet.output.files import output_set, write_netcdf
 from qcsnet.output.plots import save_plot
 
 PRECISION = typer.Option(1.0, "--precision-ns", help="Time-error budget [ns].")
@@ -37,10 +37,10 @@ def clock(
 
     report = holdover_report(load_clock(clock_name), _precision(precision_ns))
     if out is not None:
-        folder = ensure_dir(out)
         curves = report.curves()
-        write_netcdf(curves, folder / "clock.nc")
-        save_plot(folder / "clock.png", plot_clock, curves)
+        with output_set(out, "clock") as staged:
+            write_netcdf(curves, staged / "clock.nc")
+            save_plot(staged / "clock.png", plot_clock, curves)
     if as_json:
         echo_json(report.as_json())
         return
@@ -81,11 +81,15 @@ def timing(
     cfg = load_scenario(scenario, overrides)
     result = run_timing_scenario(cfg)
     if out is not None:
-        folder = ensure_dir(out)
+        from qcsnet.output.files import check_unique, file_label
+
         ds = result.to_dataset()
-        write_netcdf(ds, folder / "timing.nc")
-        for s in result.stations:
-            save_plot(folder / f"time_error_{s.station}.png", plot_time_error, ds, station=s.station)
+        pngs = {s.station: f"time_error_{file_label(s.station)}.png" for s in result.stations}
+        check_unique(pngs.values(), "time-error figures")
+        with output_set(out, "timing", replaces=("time_error_*.png",)) as staged:
+            write_netcdf(ds, staged / "timing.nc")
+            for s in result.stations:
+                save_plot(staged / pngs[s.station], plot_time_error, ds, station=s.station)
     clocks = {"reference": result.reference, "ground_clock": result.ground_clock.name,
               "satellite_clock": result.satellite_clock.name, "precision_ns": result.precision_ns}
     if as_json:
@@ -156,14 +160,14 @@ def pass_command(
     if out is not None:
         import xarray as xr
 
-        folder = ensure_dir(out)
-        for m, r, _ in results:
-            ds = r.to_dataset()
-            write_netcdf(ds, folder / f"pass_{m}.nc")
-            atomic_write_text(folder / f"pass_{m}.csv", ds.to_dataframe().reset_index().to_csv(index=False))
-        both = xr.concat([r.to_dataset().expand_dims(compensation=[m]) for m, r, _ in results], "compensation",
-                         combine_attrs="drop_conflicts")
-        save_plot(folder / "pass.png", plot_pass, both)
+        with output_set(out, "pass", replaces=("pass_*.nc", "pass_*.csv")) as staged:
+            for m, r, _ in results:
+                ds = r.to_dataset()
+                write_netcdf(ds, staged / f"pass_{m}.nc")
+                atomic_write_text(staged / f"pass_{m}.csv", ds.to_dataframe().reset_index().to_csv(index=False))
+            both = xr.concat([r.to_dataset().expand_dims(compensation=[m]) for m, r, _ in results], "compensation",
+                             combine_attrs="drop_conflicts")
+            save_plot(staged / "pass.png", plot_pass, both)
     if as_json:
         echo_json(summaries[0] if len(summaries) == 1 else summaries)
         return
