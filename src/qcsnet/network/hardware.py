@@ -49,12 +49,13 @@ class LinkHardware:
         Beam waist / aperture radius when transmitting; 0.8 (paper) and 0.8 (assumed the
         same for the ground telescope, which the paper does not state).
     zenith_transmittance : float
-        Atmospheric transmittance at zenith, eta_zen; 0.6 (clear sky near 800 nm; a
-        calibrated value, see docs/design.md).
+        Atmospheric transmittance at zenith, eta_zen; 0.5 (clear sky near 800 nm; a
+        calibrated value, see docs/design.md, Calibration).
     satellite_detector_efficiency, ground_detector_efficiency : float
         0.5 each.
     elevation_mask_deg : float
-        No link below this elevation; 10 deg (calibrated; the paper does not state one).
+        No link at or below this elevation; 0 deg, the horizon (calibrated: the paper states
+        no mask, and with none its cut-off rate R_c sets the edge of coverage).
     aperture_reading : {"radius", "diameter"}
         See the module docstring.
     """
@@ -65,10 +66,10 @@ class LinkHardware:
     ground_aperture_m: float = 0.60
     satellite_fill_factor: float = 0.8
     ground_fill_factor: float = 0.8
-    zenith_transmittance: float = 0.6
+    zenith_transmittance: float = 0.5
     satellite_detector_efficiency: float = 0.5
     ground_detector_efficiency: float = 0.5
-    elevation_mask_deg: float = 10.0
+    elevation_mask_deg: float = 0.0
     aperture_reading: str = "radius"
 
     def __post_init__(self):

@@ -16,7 +16,9 @@ from qcsnet.errors import InputError
 from qcsnet.network.link import loss_db
 from qcsnet.network.traces import sync_trace
 
-LOSS_AVERAGES = ("mean_db", "mean_rate")
+LOSS_AVERAGES = ("mean_rate", "mean_db")
+# dB of the mean rate over the sync instants: the calibrated reading (docs/design.md, Calibration)
+DEFAULT_LOSS_AVERAGE = "mean_rate"
 
 
 def runs(mask: np.ndarray):
@@ -70,7 +72,7 @@ def access_statistics(connected: np.ndarray, step_s: float) -> AccessStatistics:
     )
 
 
-def mean_loss_db(rate_hz: np.ndarray, source_rate_hz: float, how: str = "mean_db") -> float:
+def mean_loss_db(rate_hz: np.ndarray, source_rate_hz: float, how: str = DEFAULT_LOSS_AVERAGE) -> float:
     """Average loss of a set of rates [dB]: mean of the dB values, or dB of the mean rate."""
     rate_hz = np.asarray(rate_hz, dtype=float)
     if rate_hz.size == 0:
@@ -175,7 +177,7 @@ def figure_units(name: str) -> str:
     return "dB" if "loss_db" in name else FIGURE_UNITS.get(name, "")
 
 
-def pair_figures(uplink, downlink, a, b, rc_hz, window, step_s, source_rate_hz, how="mean_db", *,
+def pair_figures(uplink, downlink, a, b, rc_hz, window, step_s, source_rate_hz, how=DEFAULT_LOSS_AVERAGE, *,
                  altitude_km=float("nan"), tau_s=float("nan"), pair=None) -> PairFigures:
     """Figures of merit of the station pair (a, b).
 

@@ -14,7 +14,7 @@ import numpy as np
 from qcsnet.constants import EARTH_ROTATION_RAD_S
 from qcsnet.errors import InputError
 from qcsnet.network.hardware import LinkHardware
-from qcsnet.network.metrics import PairFigures, figures_dataset, pair_figures
+from qcsnet.network.metrics import DEFAULT_LOSS_AVERAGE, PairFigures, figures_dataset, pair_figures
 from qcsnet.network.traces import connection_rates, hold_over_samples, time_grid_s
 
 
@@ -70,7 +70,7 @@ def traces_dataset(rates: dict, t_s, stations, constellation, hardware):
 
 def run_network(constellations: dict, stations, hardware: LinkHardware, rc_hz=(200.0, 500.0),
                 tau_s=(100.0, 200.0, 500.0), duration_s=3 * 86400.0, step_s=10.0, j2=False,
-                loss_average="mean_db", rotation_rad_s=EARTH_ROTATION_RAD_S, keep_traces=True):
+                loss_average=DEFAULT_LOSS_AVERAGE, rotation_rad_s=EARTH_ROTATION_RAD_S, keep_traces=True):
     """Connection traces and figures of merit for every (constellation, R_c, tau, pair).
 
     Parameters

@@ -20,7 +20,7 @@ from qcsnet.cutoff import NETWORK_PRECISION_NS, NETWORK_TRIALS
 from qcsnet.errors import InputError
 from qcsnet.network.constellation import PAPER_TILT_DEG, Constellation, OrbitalPlane, alternating_tilts
 from qcsnet.network.hardware import APERTURE_READINGS, PAPER_WAVELENGTH_NM, LinkHardware
-from qcsnet.network.metrics import LOSS_AVERAGES
+from qcsnet.network.metrics import DEFAULT_LOSS_AVERAGE, LOSS_AVERAGES
 from qcsnet.network.stations import GroundStation, parse_station
 from qcsnet.photon.acquisition import REALISTIC_JITTER_FWHM_PS, AcquisitionSettings
 from qcsnet.photon.estimators import ESTIMATOR_CHOICES, ROUND_TRIP_TOL_PS
@@ -178,7 +178,7 @@ class NetworkScenario(_Model):
     rc: Literal["auto"] | list[float] = Field(default_factory=lambda: [200.0, 500.0])
     days: float = Field(3.0, gt=0, allow_inf_nan=False)
     step_s: float = Field(10.0, gt=0, allow_inf_nan=False)
-    loss_average: Literal[LOSS_AVERAGES] = "mean_db"
+    loss_average: Literal[LOSS_AVERAGES] = DEFAULT_LOSS_AVERAGE
     hardware: HardwareConfig = Field(default_factory=HardwareConfig)
     acquisition: AcquisitionConfig = Field(default_factory=AcquisitionConfig)
     timing: TimingConfig = Field(default_factory=TimingConfig)
