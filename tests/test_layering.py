@@ -31,14 +31,17 @@ ALLOWED = {
     "qcsnet.cutoff": BASE | {"qcsnet.photon"},
     "qcsnet.output": BASE,
     "qcsnet.validation": BASE | {"qcsnet.photon"},
+    "qcsnet.calibration": BASE | {"qcsnet.network", "qcsnet.photon", "qcsnet.cutoff", "qcsnet.scenario",
+                                  "qcsnet.studies", "qcsnet.validation"},
     "qcsnet.scenario": BASE | {"qcsnet.network", "qcsnet.photon", "qcsnet.cutoff", "qcsnet.timing"},
     "qcsnet.studies": BASE | {"qcsnet.network", "qcsnet.photon", "qcsnet.cutoff", "qcsnet.scenario"},
     "qcsnet.sweep": BASE | {"qcsnet.network", "qcsnet.scenario", "qcsnet.output"},
     "qcsnet.report": BASE | {"qcsnet.network", "qcsnet.photon", "qcsnet.cutoff", "qcsnet.scenario",
-                             "qcsnet.studies", "qcsnet.output", "qcsnet.validation", "qcsnet.timing"},
+                             "qcsnet.studies", "qcsnet.output", "qcsnet.validation", "qcsnet.timing",
+                             "qcsnet.calibration"},
     "qcsnet.cli": BASE | {"qcsnet.network", "qcsnet.photon", "qcsnet.cutoff", "qcsnet.scenario",
                           "qcsnet.studies", "qcsnet.sweep", "qcsnet.output", "qcsnet.report",
-                          "qcsnet.validation", "qcsnet.timing"},
+                          "qcsnet.validation", "qcsnet.timing", "qcsnet.calibration"},
 }
 
 

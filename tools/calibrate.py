@@ -1,39 +1,59 @@
-"""Calibrate the link-budget reading on the paper's contiguous-US table.
+"""Scan the free parameters of the link budget against every published criterion.
 
-Runs the default scenario under alternative hardware readings and prints, for each, the
-RMS and mean loss error [dB], the mean |percent connected| error [points], the mean
-|longest gap| error [h] and the number of rows that disagree on whether a pair ever
-synchronizes, all scored by :mod:`qcsnet.validation` (as the report and the tests score).
+The paper leaves the aperture reading, the ground fill factor, the zenith transmittance,
+the elevation mask and the loss average unstated. Each candidate is scored by
+:func:`qcsnet.calibration.evaluate` on Table II, the R_c effect, the never-connected rows,
+the shadow's size, the dual-link reach and the MEO claims; the printout has one row per
+candidate and the number of criteria it meets (docs/design.md, Calibration, shows the
+table and the choice).
 
-Usage: python tools/calibrate.py [DAYS] [LOSS_AVERAGE]
+Usage: python tools/calibrate.py [--quick] [--days DAYS]
+  --quick: only the shipped default and its nearest neighbours (about 30 s).
 """
 
+import argparse
 import itertools
-import sys
 
-from qcsnet.scenario import run_scenario, validate_scenario
-from qcsnet.validation import compare_network_table
+from qcsnet.calibration import checks, evaluate
 
-READINGS = ["radius"]  # aperture readings to scan ("diameter" is 6-12 dB too lossy everywhere)
-ZENITH_TRANSMITTANCES = [0.6]
-ELEVATION_MASKS_DEG = [10.0]
-GROUND_FILL_FACTORS = [0.8]
+READINGS = ["radius", "diameter"]  # "diameter" is 6-12 dB too lossy everywhere
+GROUND_FILL_FACTORS = [0.8, 1.0]
+ZENITH_TRANSMITTANCES = [0.45, 0.5, 0.55, 0.6, 0.65]
+ELEVATION_MASKS_DEG = [0.0, 5.0, 8.0, 10.0]
+LOSS_AVERAGES = ["mean_rate", "mean_db"]
 
 
-def evaluate(hardware: dict, days=2.0, loss_average="mean_db"):
-    cfg = validate_scenario({"days": days, "loss_average": loss_average, "hardware": hardware})
-    return compare_network_table(run_scenario(cfg).figures)
+def candidates(quick: bool):
+    if quick:
+        for z, m in ((0.5, 0.0), (0.45, 0.0), (0.55, 0.0), (0.6, 0.0), (0.5, 10.0)):
+            yield {"zenith_transmittance": z, "elevation_mask_deg": m}, "mean_rate"
+        yield {"zenith_transmittance": 0.6, "elevation_mask_deg": 10.0}, "mean_db"  # the previous default
+        return
+    for reading, gff, ez, mask, how in itertools.product(READINGS, GROUND_FILL_FACTORS, ZENITH_TRANSMITTANCES,
+                                                         ELEVATION_MASKS_DEG, LOSS_AVERAGES):
+        if reading == "diameter" and (ez < 0.6 or how == "mean_db"):
+            continue
+        yield ({"aperture_reading": reading, "ground_fill_factor": gff, "zenith_transmittance": ez,
+                "elevation_mask_deg": mask}, how)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--days", type=float, default=3.0)
+    args = ap.parse_args()
+    header = None
+    for hw, how in candidates(args.quick):
+        result = checks(evaluate(hw, loss_average=how, days=args.days))
+        if header is None:
+            print("\n".join(f"  {c.key:9s} {c.name}: paper {c.paper}, tolerance {c.tolerance}" for c in result))
+            header = " ".join(f"{c.key:>9s}" for c in result)
+            print(f"{'candidate':52s}   met {header}")
+        label = " ".join(f"{k.split('_')[0]}={v}" for k, v in hw.items()) + f" {how}"
+        cells = " ".join(f"{c.ours:8.2f}{' ' if c.ok else '*'}" for c in result)
+        print(f"{label:52s} {sum(c.ok for c in result):2d}/{len(result)} {cells}", flush=True)
+    print("* = outside the tolerance (qcsnet.calibration.checks)")
 
 
 if __name__ == "__main__":
-    days = float(sys.argv[1]) if len(sys.argv) > 1 else 2.0
-    how = sys.argv[2] if len(sys.argv) > 2 else "mean_db"
-    for reading, ezen, mask, gff in itertools.product(READINGS, ZENITH_TRANSMITTANCES, ELEVATION_MASKS_DEG,
-                                                      GROUND_FILL_FACTORS):
-        hw = {"aperture_reading": reading, "zenith_transmittance": ezen, "elevation_mask_deg": mask,
-              "ground_fill_factor": gff}
-        c = evaluate(hw, days, how)
-        print(f"{reading:8s} eta_zen={ezen} mask={mask:4g} gff={gff}: loss RMS {c.loss_rms_db:5.2f} dB "
-              f"bias {c.loss_bias_db:+5.2f}  |dpct| {c.percent_mean_abs:5.2f} bias {c.percent_bias:+5.2f}  "
-              f"|dgap| {c.gap_mean_abs_h:5.2f} h  never-connected disagreements {c.never_connected_disagreements}",
-              flush=True)
+    main()

@@ -158,7 +158,7 @@ def dual_link_reach_km(hardware, altitude_km=SHADOW_ALTITUDE_KM, rc_hz=SHADOW_RC
     return float(ds["critical_distance_km"].values[0])
 
 
-def evaluate(hardware: dict | None = None, loss_average: str = "mean_db", days: float = 3.0,
+def evaluate(hardware: dict | None = None, loss_average: str | None = None, days: float = 3.0,
              meo: bool = True) -> Evidence:
     """Score one candidate calibration on every published criterion.
 
@@ -167,8 +167,8 @@ def evaluate(hardware: dict | None = None, loss_average: str = "mean_db", days: 
     hardware : dict, optional
         ``[hardware]`` keys of a scenario (``aperture_reading``, ``ground_fill_factor``,
         ``zenith_transmittance``, ``elevation_mask_deg``, ...); the defaults where absent.
-    loss_average : {"mean_db", "mean_rate"}
-        How a station's losses are averaged over its sync instants.
+    loss_average : {"mean_rate", "mean_db"}, optional
+        How a station's losses are averaged over its sync instants; the scenario's default.
     days : float
         Span of the network runs [days].
     meo : bool
@@ -176,7 +176,9 @@ def evaluate(hardware: dict | None = None, loss_average: str = "mean_db", days: 
     """
     from qcsnet.scenario import run_scenario, validate_scenario
 
-    base = {"days": days, "loss_average": loss_average, "hardware": hardware or {}}
+    base = {"days": days, "hardware": hardware or {}}
+    if loss_average is not None:
+        base["loss_average"] = loss_average
     cfg = validate_scenario(base)
     figures = run_scenario(cfg).figures
     table = compare_network_table(figures)
@@ -207,6 +209,77 @@ def evaluate(hardware: dict | None = None, loss_average: str = "mean_db", days: 
         dual_link_reach_km=dual_link_reach_km(link),
         meo_uplink_loss_db=meo_loss, meo_percent_ratio=meo_ratio,
     )
+
+
+@dataclass(frozen=True)
+class Check:
+    """One published criterion: our value, the paper's, the tolerance and the verdict."""
+
+    key: str  # a short column name
+    name: str
+    ours: float
+    paper: str
+    tolerance: str
+    ok: bool
+
+
+# Tolerances, in physical units, and why (docs/design.md, Calibration):
+NEVER_CONNECTED_TOLERANCE_ROWS = 1  # of 36: the paper's 0.1 % rows sit at the very edge of coverage
+RC_EFFECT_TOLERANCE_POINTS = 1.0  # per cell the paper rounds to 1 point (0.1 below 1 %)
+RC_BINDING_MIN_FRACTION = 0.5  # the issue's and the paper's "a larger threshold reduces the connected time"
+# The paper's three shadow statements imply diameters of 35, 38 - 6.3 = 31.7 and 75 - 38 = 37 deg
+# (our track angles in 100 s and 600 s): "approximately" spans +-4 deg.
+SHADOW_DIAMETER_TOLERANCE_DEG = 4.0
+# The length adds the track angle in tau, which the paper's "~8000 m/s" overstates by up to
+# 5 deg in 600 s (7.6 km/s at 500 km, and the Earth turns beneath): +-4 deg at 100 s, +-8 at 600 s.
+SHADOW_LENGTH_TOLERANCE_DEG = {100.0: 4.0, 600.0: 8.0}
+# The dual-link reach equals the instantaneous shadow's diameter on the ground. The figure's
+# 3000 km is where its *lowest* altitude stops connecting (500 km or below), the conclusions'
+# 2000 km contradicts the 35 deg (3890 km) shadow: we read [3000 km, 35 deg + 4 deg of arc].
+DUAL_LINK_REACH_RANGE_KM = (3000.0, math.radians(PAPER_SHADOW_DIAMETER_DEG + 4.0) * EARTH_RADIUS_M / 1e3)
+MEO_LOSS_RANGE_DB = (34.0, 40.0)  # "larger losses", fairly uniform: ~37 +- 3 dB on every row
+MEO_MIN_PERCENT_RATIO = 2.0  # "much" longer connectivity than LEO
+
+
+def checks(e: Evidence) -> list[Check]:
+    """Every criterion of :class:`Evidence` against the paper, with its tolerance."""
+    from qcsnet.validation import (GAP_TOLERANCE_H, LOSS_BIAS_TOLERANCE_DB, LOSS_RMS_TOLERANCE_DB,
+                                   PERCENT_TOLERANCE_POINTS)
+
+    out = [
+        Check("loss_rms", "Table II loss RMS [dB]", e.loss_rms_db, "0", f"<= {LOSS_RMS_TOLERANCE_DB}",
+              e.loss_rms_db <= LOSS_RMS_TOLERANCE_DB),
+        Check("loss_bias", "Table II loss bias [dB]", e.loss_bias_db, "0", f"|.| <= {LOSS_BIAS_TOLERANCE_DB}",
+              abs(e.loss_bias_db) <= LOSS_BIAS_TOLERANCE_DB),
+        Check("pct_err", "Table II % connected, mean |error| [points]", e.percent_mean_abs, "0",
+              f"<= {PERCENT_TOLERANCE_POINTS}", e.percent_mean_abs <= PERCENT_TOLERANCE_POINTS),
+        Check("gap_err", "Table II longest gap, mean |error| [h]", e.gap_mean_abs_h, "0", f"<= {GAP_TOLERANCE_H}",
+              e.gap_mean_abs_h <= GAP_TOLERANCE_H),
+        Check("never", "Table II never-connected rows disagreeing", e.never_connected_disagreements, "0",
+              f"<= {NEVER_CONNECTED_TOLERANCE_ROWS}", e.never_connected_disagreements <= NEVER_CONNECTED_TOLERANCE_ROWS),
+        Check("rc_drop", "R_c 200 -> 500: mean drop of % connected [points]", e.rc_effect_points,
+              f"{e.paper_rc_effect_points:.2f}", f"cells within {RC_EFFECT_TOLERANCE_POINTS} on average",
+              e.rc_effect_mean_abs <= RC_EFFECT_TOLERANCE_POINTS),
+        Check("rc_binds", "R_c binds: fraction of cells R_c = 500 connects less", e.rc_binding_fraction, "most",
+              f">= {RC_BINDING_MIN_FRACTION}", e.rc_binding_fraction >= RC_BINDING_MIN_FRACTION),
+        Check("diameter", "shadow diameter, 500 km, R_c = 200 [deg]", e.shadow_diameter_deg, f"{PAPER_SHADOW_DIAMETER_DEG:g}",
+              f"+- {SHADOW_DIAMETER_TOLERANCE_DEG:g}, set by R_c (not the mask)",
+              abs(e.shadow_diameter_deg - PAPER_SHADOW_DIAMETER_DEG) <= SHADOW_DIAMETER_TOLERANCE_DEG
+              and e.shadow_rate_limited),
+    ]
+    for tau, length in PAPER_SHADOW_LENGTH_DEG.items():
+        tol = SHADOW_LENGTH_TOLERANCE_DEG[tau]
+        out.append(Check(f"len{tau:g}", f"shadow length, tau = {tau:g} s [deg]", e.shadow_length_deg[tau], f"{length:g}",
+                         f"+- {tol:g}", abs(e.shadow_length_deg[tau] - length) <= tol))
+    lo, hi = DUAL_LINK_REACH_RANGE_KM
+    out.append(Check("reach", "dual-link reach, 500 km, tau = 0 [km]", e.dual_link_reach_km, "2000 (text), 3000 (figure)",
+                     f"in [{lo:.0f}, {hi:.0f}]", lo <= e.dual_link_reach_km <= hi))
+    mlo, mhi = MEO_LOSS_RANGE_DB
+    out.append(Check("meo_loss", "MEO 5000 km: uplink losses [dB], min..max", e.meo_uplink_loss_db[1], "larger, ~uniform",
+                     f"all in [{mlo:g}, {mhi:g}]", mlo <= e.meo_uplink_loss_db[0] and e.meo_uplink_loss_db[1] <= mhi))
+    out.append(Check("meo_ratio", "MEO / LEO mean % connected", e.meo_percent_ratio, "much higher", f">= {MEO_MIN_PERCENT_RATIO:g}",
+                     e.meo_percent_ratio >= MEO_MIN_PERCENT_RATIO))
+    return out
 
 
 def arc_km(angle_deg: float) -> float:
