@@ -9,12 +9,22 @@ and the scenario's ``[acquisition]`` table all use these names, units and defaul
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
+from qcsnet.constants import SPEED_OF_LIGHT_M_S
 from qcsnet.errors import InputError
 
 FWHM_PER_SIGMA = 2.0 * math.sqrt(2.0 * math.log(2.0))  # 2.3548, FWHM of a Gaussian in units of sigma
 REALISTIC_JITTER_FWHM_PS = 100.0  # the paper's "realistic value" of detector + tagger jitter (Sec. IV B)
+# Physical ceilings of the settings (the one-line error names the range):
+MAX_SOURCE_RATE_HZ = 1e10  # pairs/s: 1000x the paper's 1e7; no SPDC source or detector comes close
+MAX_DARK_HZ = 1e9  # counts/s per detector: a detector saturates (dead time ~ns) well below this
+MAX_ACQUISITION_S = 86_400.0  # one acquisition of at most a day (the paper's is 0.25 s)
+MAX_JITTER_PS = 1e9  # 1 ms FWHM
+MAX_RESOLUTION_PS = 1e9  # 1 ms
+MAX_LOSS_DB = 1000.0  # beyond this not one photon arrives in any acquisition allowed here
+MAX_DELAY_PS = 1e13  # 10 s of one-way light time (3 million km; the Moon is 1.3 s away)
 
 
 def lag_sigma_ps(jitter_fwhm_ps, resolution_ps):
@@ -30,6 +40,10 @@ def lag_sigma_ps(jitter_fwhm_ps, resolution_ps):
 @dataclass(frozen=True)
 class AcquisitionSettings:
     """One acquisition; defaults are the paper's static tables (Sec. IV B).
+
+    Every field is checked when the object is built: finite, of the right sign, and
+    below its physical ceiling (the ``MAX_*`` constants of this module); a bad value is
+    one :class:`~qcsnet.errors.InputError` line naming the field, the value and the range.
 
     Parameters
     ----------
@@ -76,21 +90,27 @@ class AcquisitionSettings:
     velocity_m_s: float = 0.0
 
     def __post_init__(self):
-        def need(name, ok, allowed):
+        def need(name, ok, allowed, optional=False):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and ok(v)):
+            if optional and v is None:
+                return
+            if not (isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v) and ok(v)):
                 raise InputError(f"{name} = {v!r} is not allowed; it must be {allowed}")
 
-        need("source_rate_hz", lambda v: v > 0, "> 0 pairs/s")
-        need("acquisition_s", lambda v: v > 0, "> 0 s")
+        need("source_rate_hz", lambda v: 0 < v <= MAX_SOURCE_RATE_HZ, f"in (0, {MAX_SOURCE_RATE_HZ:g}] pairs/s")
+        need("acquisition_s", lambda v: 0 < v <= MAX_ACQUISITION_S, f"in (0, {MAX_ACQUISITION_S:g}] s")
         need("efficiency", lambda v: 0 < v <= 1, "in (0, 1]")
-        need("dark_hz", lambda v: v >= 0, ">= 0 /s")
-        need("jitter_fwhm_ps", lambda v: v >= 0, ">= 0 ps")
-        need("resolution_ps", lambda v: v >= 1 and float(v).is_integer(), "an integer >= 1 ps")
-        need("link_loss_db", lambda v: v >= 0, ">= 0 dB")
-        need("local_loss_db", lambda v: v >= 0, ">= 0 dB")
+        need("dark_hz", lambda v: 0 <= v <= MAX_DARK_HZ, f"in [0, {MAX_DARK_HZ:g}] /s")
+        need("jitter_fwhm_ps", lambda v: 0 <= v <= MAX_JITTER_PS, f"in [0, {MAX_JITTER_PS:g}] ps")
+        need("resolution_ps", lambda v: 1 <= v <= MAX_RESOLUTION_PS and float(v).is_integer(),
+             f"an integer in [1, {MAX_RESOLUTION_PS:g}] ps")
+        need("link_loss_db", lambda v: 0 <= v <= MAX_LOSS_DB, f"in [0, {MAX_LOSS_DB:g}] dB")
+        need("link_loss_ba_db", lambda v: 0 <= v <= MAX_LOSS_DB, f"None or in [0, {MAX_LOSS_DB:g}] dB", True)
+        need("local_loss_db", lambda v: 0 <= v <= MAX_LOSS_DB, f"in [0, {MAX_LOSS_DB:g}] dB")
         need("drift", lambda v: abs(v) < 1e-3, "|drift| < 1e-3")
         need("relative_drift", lambda v: abs(v) < 1e-3, "|relative_drift| < 1e-3")
+        need("delay_ps", lambda v: abs(v) <= MAX_DELAY_PS, f"in [-{MAX_DELAY_PS:g}, {MAX_DELAY_PS:g}] ps")
+        need("velocity_m_s", lambda v: abs(v) < SPEED_OF_LIGHT_M_S, "slower than light, |v| < 299792458 m/s")
 
     @property
     def jitter_sigma_ps(self) -> float:

@@ -18,10 +18,12 @@ resolution.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from qcsnet.budget import check_allocation
 from qcsnet.constants import SPEED_OF_LIGHT_M_S
 from qcsnet.photon.acquisition import AcquisitionSettings
 
@@ -125,6 +127,41 @@ def simulate_two_way(settings: AcquisitionSettings, rng=None, offset_ps: float |
     return simulate_streams(settings, rng, alice_clock, bob_clock)
 
 
+BYTES_PER_LOCAL_EVENT = 40  # int64 kept, float64 cumsum and its exponential draws, the insert copy
+BYTES_PER_REMOTE_EVENT = 40  # float64 births, arrivals, jittered copy, int64 kept and its sort copy
+
+
+def expected_events(settings: AcquisitionSettings, direction="ab"):
+    """Mean detections (local, remote) of one direction's source in one acquisition."""
+    s = settings
+    n_pairs = s.source_rate_hz * s.acquisition_s
+    p_local = s.efficiency * 10 ** (-s.local_loss_db / 10)
+    p_remote = s.efficiency * s.transmittance(direction)
+    darks = s.dark_hz * s.acquisition_s
+    return n_pairs * p_local + darks, n_pairs * p_remote + darks
+
+
+def stream_bytes(settings: AcquisitionSettings) -> float:
+    """Estimated peak memory of :func:`simulate_streams` [bytes]: the four kept int64 streams
+    plus the temporaries of the larger direction (Poisson means plus 6 sigma)."""
+    def hi(mean):
+        return mean + 6 * math.sqrt(mean) + 16
+
+    sizes = [tuple(hi(m) for m in expected_events(settings, d)) for d in ("ab", "ba")]
+    kept = 8 * sum(a + b for a, b in sizes)
+    work = max(BYTES_PER_LOCAL_EVENT * a + BYTES_PER_REMOTE_EVENT * b for a, b in sizes)
+    return kept + work
+
+
+def check_stream_memory(settings: AcquisitionSettings) -> None:
+    """Refuse (:class:`~qcsnet.budget.MemoryBudgetError`) an acquisition whose four streams
+    would not fit the memory budget, before any photon is drawn."""
+    local, remote = expected_events(settings)
+    check_allocation(f"the photon streams of one acquisition (~{local:.3g} local and {remote:.3g} remote "
+                     "detections per direction)", stream_bytes(settings),
+                     "lower --source-rate-hz, --dark-hz or --acquisition-ms")
+
+
 def simulate_streams(settings: AcquisitionSettings, rng, alice_clock, bob_clock, arrival_ab=None,
                      arrival_ba=None) -> TwoWayStreams:
     """The four streams of one acquisition with given clocks and photon flights.
@@ -146,6 +183,7 @@ def simulate_streams(settings: AcquisitionSettings, rng, alice_clock, bob_clock,
     TwoWayStreams
         With ``offset_ps`` = Bob's reading minus Alice's at t = 0.
     """
+    check_stream_memory(settings)
     offset_ps = bob_clock[1] - alice_clock[1]
     a_local, b_remote = _one_direction(settings, "ab", rng, alice_clock, bob_clock, arrival_ab)
     b_local, a_remote = _one_direction(settings, "ba", rng, bob_clock, alice_clock, arrival_ba)
