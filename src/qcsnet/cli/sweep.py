@@ -56,6 +56,8 @@ def sweep(
     except Terminated as exc:
         typer.echo(f"qcsnet: terminated ({exc}); finished results are saved", err=True)
         raise typer.Exit(128 + exc.signum) from None
+    except KeyboardInterrupt:  # typer would turn it into a silent exit 130; main prints the saved line for Abort
+        raise typer.Abort() from None
     if as_json:
         echo_json(summaries)
         return

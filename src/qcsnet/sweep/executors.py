@@ -134,6 +134,9 @@ def _worker_init(parent_pid: int, start_method: str) -> None:
     close_inherited_locks()
     with contextlib.suppress(OSError, ValueError):
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        for name in ("SIGTERM", "SIGHUP"):  # a forked worker inherits the parent's handlers: terminate quietly
+            if hasattr(signal, name):
+                signal.signal(getattr(signal, name), signal.SIG_DFL)
     if sys.platform.startswith("linux"):
         with contextlib.suppress(OSError, AttributeError):
             import ctypes
