@@ -7,6 +7,9 @@ is the one place they become settings.
 
 from __future__ import annotations
 
+import math
+import warnings
+from contextlib import contextmanager
 from dataclasses import fields
 from typing import Optional
 
@@ -23,11 +26,48 @@ def _default(name):
     return next(f.default for f in fields(AcquisitionSettings) if f.name == name)
 
 
+MAX_TRIALS = 1_000_000  # Monte Carlo trials per row (each takes tens of ms)
+MAX_PRECISION_NS = 1000.0  # beyond ~1 us any estimate inside the +-1.1 us prior window succeeds
+MAX_ROUND_TRIP_PS = 2e13  # twice the longest one-way delay AcquisitionSettings allows (10 s)
+MAX_SHIFT_BINS = 10_000  # histogram bins the joint two-way search may shift by (--round-trip-tol-ps)
+
+
+def need(field, value, ok, allowed):
+    """``value`` is a finite number with ``ok(value)``, or the one-line InputError."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or not ok(value):
+        raise InputError(f"{field} = {value!r} is not allowed; {allowed}")
+    return value
+
+
+def need_count(field, value, lo, hi):
+    if not lo <= value <= hi:
+        raise InputError(f"{field} = {value} is not allowed; it must be an integer in [{lo}, {hi:,}]")
+    return value
+
+
+@contextmanager
+def one_line_warnings():
+    """The library's warnings (e.g. a file's a1 word order) as one ``qcsnet: warning:`` line each."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield
+    seen = set()
+    for w in caught:
+        text = str(w.message).splitlines()[0] if str(w.message) else w.category.__name__
+        if text not in seen:
+            seen.add(text)
+            typer.echo(f"qcsnet: warning: {text}", err=True)
+
+
 def acquisition(jitter_ps, resolution_ps, acquisition_ms, dark_hz, efficiency, source_rate_hz, drift,
                 **more) -> AcquisitionSettings:
-    """The settings the acquisition flags describe."""
-    if resolution_ps is not None and not float(resolution_ps).is_integer():
-        raise InputError(f"resolution_ps = {resolution_ps!r} is not allowed; it must be an integer >= 1 ps")
+    """The settings the acquisition flags describe (each checked by :class:`AcquisitionSettings`)."""
+    from qcsnet.photon.acquisition import MAX_ACQUISITION_S
+
+    need("acquisition_ms", acquisition_ms, lambda v: 0 < v <= MAX_ACQUISITION_S * 1e3,
+         f"it must be in (0, {MAX_ACQUISITION_S * 1e3:g}] ms")
+    if resolution_ps is not None and not (math.isfinite(resolution_ps) and float(resolution_ps).is_integer()):
+        raise InputError(f"resolution_ps = {resolution_ps!r} is not allowed; it must be an integer in [1, 1e+09] ps")
     return AcquisitionSettings(jitter_fwhm_ps=jitter_ps, resolution_ps=int(resolution_ps),
                                acquisition_s=acquisition_ms / 1e3, dark_hz=dark_hz, efficiency=efficiency,
                                source_rate_hz=source_rate_hz, drift=drift, **more)
@@ -54,8 +94,9 @@ def _round_trip_tol(text):
         v = float(text)
     except ValueError:
         v = float("nan")
-    if not v >= 0:
-        raise InputError(f"round_trip_tol_ps = {text!r} is not allowed; it must be a number >= 0 ps or 'none'")
+    if not 0 <= v <= MAX_ROUND_TRIP_PS:
+        raise InputError(f"round_trip_tol_ps = {text!r} is not allowed; it must be a number in "
+                         f"[0, {MAX_ROUND_TRIP_PS:g}] ps or 'none'")
     return v
 
 
@@ -81,8 +122,9 @@ def static(
     from qcsnet.photon.montecarlo import static_row
 
     get_estimator(estimator)
-    if trials < 1:
-        raise InputError(f"trials = {trials} is not allowed; it must be >= 1")
+    need_count("trials", trials, 1, MAX_TRIALS)
+    if seed < 0:
+        raise InputError(f"seed = {seed} is not allowed; it must be an integer >= 0")
     if offset_per not in ("row", "trial"):
         raise InputError(f"offset_per = {offset_per!r}; allowed are row, trial")
     losses = parse_floats(loss_db, "loss_db")
@@ -115,27 +157,71 @@ def threshold(
     as_json: bool = typer.Option(False, "--json"),
 ):
     """Lowest ebit rate (highest link loss) meeting the success target: the network's R_c."""
-    from qcsnet.cutoff import find_threshold
+    from qcsnet.cutoff import LOSS_SEARCH_DB, LOSS_TOLERANCE_DB, find_threshold
     from qcsnet.photon.estimators import get_estimator
 
     get_estimator(estimator)
+    need("success", success, lambda v: 0 < v <= 1, "it must be a fraction in (0, 1]")
+    need("precision_ns", precision_ns, lambda v: 0 < v <= MAX_PRECISION_NS,
+         f"it must be in (0, {MAX_PRECISION_NS:g}] ns (beyond, any estimate in the +-1.1 us prior window succeeds)")
+    need_count("trials", trials, 1, MAX_TRIALS)
     s = acquisition(jitter_ps, resolution_ps, acquisition_ms, dark_hz, efficiency, source_rate_hz, drift)
     r = find_threshold(s, success, precision_ns, method=estimator, trials=trials, progress=True,
                        **_estimator_options(estimator, round_trip_tol_ps))
+    at_edge = r.link_loss_db >= LOSS_SEARCH_DB[1] - LOSS_TOLERANCE_DB
+    if at_edge:
+        typer.echo(f"qcsnet: warning: the threshold is at the edge of the search range ({LOSS_SEARCH_DB[1]:g} dB); "
+                   "the true R_c is lower", err=True)
     if as_json:
-        echo_json(r.as_dict())
+        echo_json({**r.as_dict(), "at_search_edge": at_edge})
     else:
         typer.echo(f"R_c = {r.ebit_rate_hz:.0f} ebits/s (link loss {r.link_loss_db:.2f} dB, "
                    f"{r.success_pct:.0f}% success with {estimator})")
 
 
-def _read(path, fmt, channel=None):
+LEGACY = typer.Option(None, "--legacy/--no-legacy",
+                      help="a1 word order: high word first (readevents -X) or not (default: from the content).")
+
+
+def _read(path, fmt, channel=None, legacy=None):
     from qcsnet.photon.timestamp_files import read_timestamps
 
-    t, _ = read_timestamps(path, fmt, channel=channel)
+    with one_line_warnings():
+        t, _ = read_timestamps(path, fmt, channel=channel, legacy=legacy)
     if t.size == 0:
         raise InputError(f"timestamp file {path!r} has no events" + (f" on channel {channel}" if channel else ""))
     return t
+
+
+def _check_search(window_ps, resolution_ps, jitter_ps, max_drift, local=None, remote=None):
+    """Ranges of the search flags, then (given the streams) the memory of the lag search."""
+    from qcsnet.photon.correlation import check_lag_search
+    from qcsnet.photon.estimators.matched_filter import MAX_WINDOW_PAIRS
+
+    if local is None:
+        check_lag_search(window_ps, resolution_ps, jitter_ps, max_drift)
+        return
+    duration = float(max(local[-1], remote[-1]) - min(local[0], remote[0]))
+    check_lag_search(window_ps, resolution_ps, jitter_ps, max_drift, duration, local.size, remote.size,
+                     MAX_WINDOW_PAIRS)
+
+
+def _check_joint(window_ps, resolution_ps, jitter_ps, max_drift, round_trip_ps, tol_ps, streams):
+    """The joint two-way search spans the window, half the round trip and its tolerance,
+    and shifts by up to the tolerance (one histogram per shift)."""
+    from qcsnet.photon.acquisition import lag_sigma_ps
+
+    bw = max(float(resolution_ps), lag_sigma_ps(jitter_ps, resolution_ps))
+    if tol_ps / bw > MAX_SHIFT_BINS:
+        raise InputError(f"round_trip_tol_ps = {tol_ps!r} is not allowed with --resolution-ps {resolution_ps:g} and "
+                         f"--jitter-ps {jitter_ps:g}; the joint search shifts by at most {MAX_SHIFT_BINS} bins "
+                         f"(round_trip_tol_ps <= {MAX_SHIFT_BINS * bw:.3g} ps)")
+    from qcsnet.budget import check_allocation
+    from qcsnet.photon.correlation import BYTES_PER_HIST_BIN
+
+    n_bins = 2 * (window_ps + 0.5 * round_trip_ps + tol_ps) / bw + 3
+    check_allocation(f"the {n_bins:.3g}-bin histogram of the joint two-way search", 2 * BYTES_PER_HIST_BIN * n_bins,
+                     "narrow --window-ps or --round-trip-tol-ps")
 
 
 @app.command()
@@ -151,19 +237,30 @@ def offset(
     round_trip_ps: Optional[float] = typer.Option(
         None, help="Known round trip [ps] (e.g. from the orbit): both directions are searched jointly."),
     round_trip_tol_ps: float = typer.Option(ROUND_TRIP_TOL_PS, help="Uncertainty of --round-trip-ps [ps]."),
+    legacy: Optional[bool] = LEGACY,
     as_json: bool = typer.Option(False, "--json"),
 ):
     """Clock offset, round trip and drift, with uncertainties, from four real timestamp files."""
     from qcsnet.photon.estimators import two_way_offset
 
-    if not round_trip_tol_ps >= 0:
-        raise InputError(f"round_trip_tol_ps = {round_trip_tol_ps!r} is not allowed; it must be >= 0 ps")
-    s = [_read(p, fmt) for p in (alice_local, alice_remote, bob_local, bob_remote)]
+    _check_search(window_ps, resolution_ps, jitter_ps, max_drift)
+    if round_trip_ps is not None:
+        need("round_trip_ps", round_trip_ps, lambda v: 0 <= v <= MAX_ROUND_TRIP_PS,
+             f"it must be in [0, {MAX_ROUND_TRIP_PS:g}] ps")
+    need("round_trip_tol_ps", round_trip_tol_ps, lambda v: 0 <= v <= MAX_ROUND_TRIP_PS,
+         f"it must be in [0, {MAX_ROUND_TRIP_PS:g}] ps")
+    s = [_read(p, fmt, legacy=legacy) for p in (alice_local, alice_remote, bob_local, bob_remote)]
+    for local, remote in ((s[0], s[3]), (s[2], s[1])):
+        _check_search(window_ps, resolution_ps, jitter_ps, max_drift, local, remote)
+    if round_trip_ps is not None:
+        _check_joint(window_ps, resolution_ps, jitter_ps, max_drift, round_trip_ps, round_trip_tol_ps, s)
     prior = {} if round_trip_ps is None else {"round_trip_ps": round_trip_ps, "round_trip_tol_ps": round_trip_tol_ps}
     e = two_way_offset(*s, method="matched-filter", lag_window_ps=(-window_ps, window_ps), resolution_ps=resolution_ps,
                        jitter_fwhm_ps=jitter_ps, max_drift=max_drift, **prior)
     out = {"ok": e.ok, "offset_ps": e.offset_ps, "offset_std_ps": e.offset_std_ps, "round_trip_ps": e.round_trip_ps,
            "drift": e.drift, "significance_ab": e.ab.significance, "significance_ba": e.ba.significance}
+    if not e.ok:
+        out["reason"] = e.ab.extra.get("reason") or e.ba.extra.get("reason") or "no significant peak"
     if as_json:
         echo_json(out)
     elif not e.ok:
@@ -183,20 +280,28 @@ def correlate(
     window_ps: float = typer.Option(1e7, help="Search delays in +- this [ps]."),
     jitter_ps: float = typer.Option(500.0, "--jitter-ps", help="Expected peak width, FWHM [ps]."),
     resolution_ps: float = typer.Option(4.0, "--resolution-ps"),
+    legacy: Optional[bool] = LEGACY,
     as_json: bool = typer.Option(False, "--json"),
 ):
     """One-way delay between two streams (or two channels of one file) and its significance."""
     from qcsnet.photon.estimators.matched_filter import matched_filter
 
+    for name, ch in (("channel_a", channel_a), ("channel_b", channel_b)):
+        if ch is not None and ch not in (1, 2, 3, 4):
+            raise InputError(f"{name} = {ch} is not allowed; time-tagger channels are 1, 2, 3, 4")
     if file_b is None and (channel_a is None or channel_b is None):
-        raise InputError("with one file give both --channel-a and --channel-b")
-    a = _read(file_a, fmt, channel_a)
-    b = _read(file_b or file_a, fmt, channel_b)
+        raise InputError("channel_a, channel_b: with one file give both --channel-a and --channel-b")
+    _check_search(window_ps, resolution_ps, jitter_ps, 0.0)
+    a = _read(file_a, fmt, channel_a, legacy)
+    b = _read(file_b or file_a, fmt, channel_b, legacy)
+    _check_search(window_ps, resolution_ps, jitter_ps, 0.0, a, b)
     e = matched_filter(a, b, resolution_ps=resolution_ps, lag_window_ps=(-window_ps, window_ps),
                        jitter_fwhm_ps=jitter_ps,
              max_drift=0.0)
     out = {"ok": e.ok, "delay_ps": e.lag_ps, "delay_std_ps": e.lag_std_ps, "significance": e.significance,
            "coincidences": e.n_signal}
+    if not e.ok:
+        out["reason"] = e.extra.get("reason", "no significant peak")
     if as_json:
         echo_json(out)
     elif not e.ok:
