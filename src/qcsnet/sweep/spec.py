@@ -57,7 +57,7 @@ class SweepSpec:
 def canonical_name(name: str) -> str:
     """The scenario key a grid parameter names, or a InputError listing what is allowed."""
     top = set(NetworkScenario.model_fields) - {"hardware", "acquisition", "timing", "stations", "planes",
-                                                "walker", "loss_average"}
+                                                "walker", "loss_average", "tle"}
     if name in top:
         return name
     if "." in name:
@@ -73,6 +73,8 @@ def canonical_name(name: str) -> str:
 
 DEFAULT_MAX_POINTS = 10_000  # larger grids are refused unless asked for (--max-points, --yes)
 WARN_POINTS = 1_000  # larger grids are announced in one line
+TEXT_HINTS = {"satellite_clock": "e.g. clock presets", "timing.ground_clock": "e.g. clock presets",
+              "hardware.aperture_reading": "radius or diameter", "acquisition.estimator": "estimators"}
 BOOL_KEYS = {"j2"}  # grid keys whose values are true/false
 NOT_SWEPT = {  # scenario keys a grid cannot sweep, and why
     "timing.reference": "the stations of the result change with it; run one sweep per reference",
@@ -119,7 +121,7 @@ def _grid_values(key: str, canon: str, values) -> list:
     for v in values:
         if canon in TEXT_KEYS:
             if not isinstance(v, str) or not v.strip():
-                raise InputError(f"grid.{key} = {v!r} is not allowed; give names (e.g. clock presets)")
+                raise InputError(f"grid.{key} = {v!r} is not allowed; give names ({TEXT_HINTS.get(canon, 'strings')})")
         elif canon in BOOL_KEYS:
             if not isinstance(v, bool):
                 raise InputError(f"grid.{key} = {v!r} is not allowed; give true and/or false")
