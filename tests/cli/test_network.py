@@ -57,7 +57,7 @@ def test_print_config_round_trip(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args, text", [
-    (["network", "--altitude-km", "0"], "altitude_km = [0.0]: 0.0 is not allowed; altitudes must be > 0 km"),
+    (["network", "--altitude-km", "0"], "altitude_km = [0.0]: 0.0 is not allowed; altitudes must be in (0, 100,000]"),
     (["network", "--stations", "NYC,Q:95:0"], "lat_deg = 95.0 is outside the allowed range [-90, 90]"),
     (["network", "--stations", "NYC,GOTHAM"], "stations: unknown station 'GOTHAM'"),
     (["network", "--tau-s", "-5"], "tau_s = [-5.0]: -5.0 is not allowed"),

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import warnings
 from typing import Optional
 
 import typer
@@ -31,14 +32,47 @@ def _root(debug: bool = typer.Option(False, "--debug", help="Show the traceback 
     if debug or os.environ.get("QCSNET_DEBUG", "") not in ("", "0"):
         STATE["debug"] = True
     set_max_memory(max_memory)
+    if not STATE["debug"]:
+        warnings.showwarning = one_line_warning
 
 
-def parse_floats(text: Optional[str], field: str) -> Optional[list[float]]:
-    """``"1,2,3"`` -> [1.0, 2.0, 3.0] with a one-line error naming the field."""
+def one_line_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings (a large run, a numerical edge) as one line on stderr, without the source line."""
+    typer.echo(f"qcsnet: warning: {' '.join(str(message).split())}", err=True)
+
+
+def check_number(field: str, value, low=None, high=None, low_open=False, unit="", integer=False):
+    """A CLI number within its documented range, or a one-line InputError naming the field,
+    the value and the range (``low_open``: the low end excluded)."""
+    ok = value is not None and not isinstance(value, bool) and math.isfinite(value)
+    if ok and integer:
+        ok = float(value).is_integer()
+    if ok and low is not None:
+        ok = value > low if low_open else value >= low
+    if ok and high is not None:
+        ok = value <= high
+    if not ok:
+        lo = "-inf" if low is None else f"{low:g}"
+        hi = "inf" if high is None else f"{high:g}"
+        kind = "an integer" if integer else "a finite number"
+        raise InputError(f"{field} = {value!r} is not allowed; it must be {kind} in {'(' if low_open else '['}{lo}, "
+                         f"{hi}]{' ' + unit if unit else ''}")
+    return value
+
+
+MAX_LIST = 1000  # values of one comma-separated option
+
+
+def parse_floats(text: Optional[str], field: str, distinct: bool = False) -> Optional[list[float]]:
+    """``"1,2,3"`` -> [1.0, 2.0, 3.0] with a one-line error naming the field (finite values, at
+    most MAX_LIST of them; ``distinct``: no value twice)."""
     if text is None:
         return None
+    parts = text.split(",")
+    if len(parts) > MAX_LIST:
+        raise InputError(f"{field}: {len(parts)} values given; at most {MAX_LIST} are allowed")
     out = []
-    for part in text.split(","):
+    for part in parts:
         part = part.strip()
         try:
             v = float(part)
@@ -49,6 +83,10 @@ def parse_floats(text: Optional[str], field: str) -> Optional[list[float]]:
         out.append(v)
     if not out:
         raise InputError(f"{field}: empty list")
+    if distinct and len(set(out)) != len(out):
+        dup = sorted({v for v in out if out.count(v) > 1})
+        raise InputError(f"{field} = {text!r} is not allowed; {', '.join(f'{v:g}' for v in dup)} given more than "
+                         "once (give distinct values)")
     return out
 
 
@@ -72,8 +110,11 @@ def clean_json(v):
         return {k: clean_json(x) for k, x in v.items()}
     if isinstance(v, (list, tuple)):
         return [clean_json(x) for x in v]
+    if hasattr(v, "item") and getattr(v, "ndim", None) == 0:  # a NumPy scalar (float32, int64, bool_)
+        v = v.item()
     return json_number(v)
 
 
 def echo_json(obj) -> None:
-    typer.echo(json.dumps(clean_json(obj)))
+    """One JSON document on stdout; non-finite numbers are null (strict JSON has no NaN or Infinity)."""
+    typer.echo(json.dumps(clean_json(obj), allow_nan=False))

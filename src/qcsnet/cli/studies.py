@@ -47,7 +47,8 @@ def dual_link_command(
     from qcsnet.studies import dual_link
 
     hardware, rc_hz = _hardware_and_rc(scenario, rc)
-    ds = dual_link(parse_floats(distance_km, "distance_km"), parse_floats(altitude_km, "altitude_km"), rc_hz,
+    ds = dual_link(parse_floats(distance_km, "distance_km", distinct=True),
+                   parse_floats(altitude_km, "altitude_km", distinct=True), rc_hz,
                    hardware)
     folder = _out(out, "dual-link")
     with output_set(folder, "dual-link") as staged:
@@ -131,7 +132,7 @@ def traces(
     stations = [s if isinstance(s, str) else s.name for s in cfg.stations]
     if scenario is None and not set(names) <= set(stations):
         cfg = load_scenario(None, {**overrides, "stations": list(dict.fromkeys(stations + names))})
-    ds = pair_traces(cfg, names, panel, parse_floats(values, "values") if values else None)
+    ds = pair_traces(cfg, names, panel, parse_floats(values, "values", distinct=True) if values else None)
     folder = _out(out, "traces")
     with output_set(folder, "traces") as staged:
         write_netcdf(ds, staged / "traces.nc")

@@ -15,12 +15,32 @@ and it is the reading that reproduces the paper's contiguous-US table (docs/desi
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from qcsnet.constants import EARTH_RADIUS_M
 from qcsnet.errors import InputError
+
+# Physical ceilings of a constellation, checked before anything is built or allocated.
+MAX_ALTITUDE_M = 1e8  # 100,000 km: beyond it the Moon's pull dominates; no circular Earth orbit
+MAX_SATELLITES = 100_000  # satellites of one constellation (the largest planned are ~40,000)
+MAX_PLANES = 10_000  # orbital planes of one constellation
+
+
+def _finite_angle(name, value, limit=720.0):
+    if not (isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+            and -limit <= value <= limit):
+        raise InputError(f"{name} = {value!r} is not allowed; it must be a finite angle in [-{limit:g}, {limit:g}] deg")
+
+
+def _check_count(name, value, top):
+    """An integer count in [1, top], checked before any list of that length is built."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not float(value).is_integer():
+        raise InputError(f"{name} = {value!r} is not allowed; it must be an integer in [1, {top:,}]")
+    if not 1 <= value <= top:
+        raise InputError(f"{name} = {value!r} is not allowed; it must be an integer in [1, {top:,}]")
 
 
 @dataclass(frozen=True)
@@ -30,15 +50,15 @@ class OrbitalPlane:
     Parameters
     ----------
     altitude_m : float
-        Height above the spherical Earth [m], > 0.
+        Height above the spherical Earth [m], in (0, 1e8] (100,000 km).
     inclination_deg : float
         Inclination in [0, 180] [deg].
     raan_deg : float
-        Right ascension of the ascending node at epoch [deg].
+        Right ascension of the ascending node at epoch, in [-720, 720] [deg].
     phase_deg : float
-        Argument of latitude of the plane's first satellite at epoch [deg].
+        Argument of latitude of the plane's first satellite at epoch, in [-720, 720] [deg].
     satellites : int
-        Number of satellites, >= 1, spaced 360/satellites deg apart.
+        Number of satellites, in [1, 100,000], spaced 360/satellites deg apart.
     """
 
     altitude_m: float
@@ -49,16 +69,19 @@ class OrbitalPlane:
 
     def __post_init__(self):
         if not (isinstance(self.altitude_m, (int, float)) and math.isfinite(self.altitude_m)
-                and self.altitude_m > 0):
-            raise InputError(f"altitude_m = {self.altitude_m!r} is not allowed; it must be > 0 m")
-        if not 0.0 <= self.inclination_deg <= 180.0:
+                and 0 < self.altitude_m <= MAX_ALTITUDE_M):
+            raise InputError(f"altitude_m = {self.altitude_m!r} is not allowed; it must be in (0, "
+                             f"{MAX_ALTITUDE_M:g}] m")
+        if not (isinstance(self.inclination_deg, numbers.Real) and 0.0 <= self.inclination_deg <= 180.0):
             raise InputError(f"inclination_deg = {self.inclination_deg} is outside the allowed range [0, 180]")
-        if int(self.satellites) != self.satellites or self.satellites < 1:
-            raise InputError(f"satellites = {self.satellites!r} is not allowed; it must be an integer >= 1")
+        _finite_angle("raan_deg", self.raan_deg)
+        _finite_angle("phase_deg", self.phase_deg)
+        _check_count("satellites", self.satellites, MAX_SATELLITES)
 
 
 def alternating_tilts(tilt_deg: float, orbits: int) -> list[float]:
     """The paper's design of ``orbits`` planes tilted alternately +T and -T [deg]."""
+    _check_count("orbits", orbits, MAX_PLANES)
     return [tilt_deg if k % 2 == 0 else -tilt_deg for k in range(int(orbits))]
 
 
@@ -67,7 +90,7 @@ PAPER_TILT_DEG = 50.0  # the paper's contiguous-US design: planes tilted +50 / -
 
 def tilt_to_inclination_deg(tilt_deg: float) -> float:
     """Inclination [deg] of a polar orbit tilted by ``tilt_deg`` about its line of nodes."""
-    if not -90.0 <= tilt_deg <= 90.0:
+    if not (isinstance(tilt_deg, numbers.Real) and -90.0 <= tilt_deg <= 90.0):
         raise InputError(f"tilt_deg = {tilt_deg} is outside the allowed range [-90, 90]")
     return 90.0 - tilt_deg
 
@@ -86,6 +109,9 @@ class Constellation:
     def __post_init__(self):
         if len(self.planes) == 0 or self.n_satellites == 0:
             raise InputError("constellation: it is empty; give at least one plane with >= 1 satellite")
+        if len(self.planes) > MAX_PLANES or self.n_satellites > MAX_SATELLITES:
+            raise InputError(f"constellation: {len(self.planes):,} planes with {self.n_satellites:,} satellites is "
+                             f"not allowed; at most {MAX_PLANES:,} planes and {MAX_SATELLITES:,} satellites")
 
     @property
     def n_satellites(self) -> int:
@@ -97,6 +123,11 @@ class Constellation:
         tilts = list(tilts_deg)
         if not tilts:
             raise InputError("tilt_deg: the list is empty; give at least one tilt angle")
+        _check_count("orbits", len(tilts), MAX_PLANES)
+        _check_count("satellites per orbit", satellites_per_orbit, MAX_SATELLITES)
+        if len(tilts) * satellites_per_orbit > MAX_SATELLITES:
+            raise InputError(f"orbits x sats_per_orbit = {len(tilts)} x {satellites_per_orbit} is not allowed; "
+                             f"a constellation holds at most {MAX_SATELLITES:,} satellites")
         return cls(tuple(
             OrbitalPlane(altitude_m, tilt_to_inclination_deg(t), raan_deg, phase_deg, satellites_per_orbit)
             for t in tilts
@@ -121,6 +152,9 @@ class Constellation:
         """
         if planes < 1 or total < planes or total % planes:
             raise InputError(f"walker: t/p = {total}/{planes} is not allowed; p >= 1 must divide t")
+        if total > MAX_SATELLITES or planes > MAX_PLANES:
+            raise InputError(f"walker: t/p = {total}/{planes} is not allowed; at most {MAX_SATELLITES:,} satellites "
+                             f"in at most {MAX_PLANES:,} planes")
         if not 0 <= phasing < planes:
             raise InputError(f"walker: f = {phasing} is outside the allowed range [0, {planes - 1}]")
         spread = {"delta": 360.0, "star": 180.0}.get(pattern)
@@ -158,6 +192,11 @@ class Constellation:
     def from_common_tilt(cls, altitude_m, tilt_deg, orbits, satellites_per_orbit, raan_deg=0.0, phase_deg=0.0):
         """``orbits`` planes all tilted by ``tilt_deg``, spread evenly in RAAN (360/orbits apart)."""
         inclination = tilt_to_inclination_deg(tilt_deg)
+        _check_count("orbits", orbits, MAX_PLANES)
+        _check_count("satellites per orbit", satellites_per_orbit, MAX_SATELLITES)
+        if orbits * satellites_per_orbit > MAX_SATELLITES:
+            raise InputError(f"orbits x sats_per_orbit = {orbits} x {satellites_per_orbit} is not allowed; "
+                             f"a constellation holds at most {MAX_SATELLITES:,} satellites")
         return cls(tuple(OrbitalPlane(altitude_m, inclination, raan_deg + 360.0 * k / orbits, phase_deg,
                                       satellites_per_orbit) for k in range(int(orbits))))
 

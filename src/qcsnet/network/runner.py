@@ -15,7 +15,18 @@ from qcsnet.constants import EARTH_ROTATION_RAD_S
 from qcsnet.errors import InputError
 from qcsnet.network.hardware import LinkHardware
 from qcsnet.network.metrics import DEFAULT_LOSS_AVERAGE, PairFigures, figures_dataset, pair_figures
-from qcsnet.network.traces import connection_rates, hold_over_samples, time_grid_s
+from qcsnet.network.traces import (
+    LARGE_STATIONS,
+    check_connection_memory,
+    connection_rates,
+    hold_over_samples,
+    time_grid_s,
+    warn_large,
+)
+
+PAIR_BYTES_PER_SAMPLE = 40  # working memory of one pair's sync traces per satellite-time sample
+TABLE_BYTES_PER_SAMPLE = 64  # a kept trace as a table (CSV output) per satellite-station-time sample
+PROGRESS_ROWS = 20_000  # figure rows above which a progress bar is shown (on a terminal)
 
 
 @dataclass
@@ -95,8 +106,19 @@ def run_network(constellations: dict, stations, hardware: LinkHardware, rc_hz=(2
             raise InputError(f"rc = {rc!r} is not allowed; it must be >= 0 ebits/s")
     t = time_grid_s(duration_s, step_s)
     windows = {tau: hold_over_samples(tau, step_s) for tau in tau_s}
+    n_sat, n_sta = max(c.n_satellites for c in constellations.values()), len(stations)
+    check_connection_memory(n_sat, n_sta, t.size, copies=len(constellations) if keep_traces else 1,
+                            extra_bytes=float(n_sat) * t.size * (PAIR_BYTES_PER_SAMPLE
+                                                                 + (TABLE_BYTES_PER_SAMPLE * n_sta if keep_traces
+                                                                    else 0)),
+                            what="the network run's connection traces")
+    n_rows = len(constellations) * len(rc_hz) * len(tau_s) * n_sta * (n_sta - 1) // 2
+    if n_sta > LARGE_STATIONS:
+        warn_large(f"{n_sta} stations make {n_sta * (n_sta - 1) // 2:,} pairs ({n_rows:,} figure rows): pairs grow "
+                   "as the square of the stations, so this run may take a long time")
     rows, traces = [], {}
     pairs = list(itertools.combinations(range(len(stations)), 2))
+    bar = _progress(n_rows)
     for alt_km, constellation in constellations.items():
         rates = connection_rates(constellation, stations, hardware, t, j2=j2, rotation_rad_s=rotation_rad_s)
         if keep_traces:
@@ -105,4 +127,19 @@ def run_network(constellations: dict, stations, hardware: LinkHardware, rc_hz=(2
             rows.append(pair_figures(rates["uplink_hz"], rates["downlink_hz"], a, b, rc, windows[tau],
                                      step_s, hardware.source_rate_hz, loss_average, altitude_km=alt_km,
                                      tau_s=tau, pair=f"{stations[a].name}/{stations[b].name}"))
+            if bar is not None:
+                bar.update(1)
+    if bar is not None:
+        bar.close()
     return NetworkResult(rows, traces)
+
+
+def _progress(n_rows: int):
+    """A progress bar over the figure rows of a large run (on a terminal only), or None."""
+    if n_rows < PROGRESS_ROWS:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is optional here
+        return None
+    return tqdm(total=n_rows, desc="network pairs", unit="row", disable=None, leave=False)

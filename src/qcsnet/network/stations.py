@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import math
+import unicodedata
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -21,7 +22,9 @@ class GroundStation:
     Parameters
     ----------
     name : str
-        Short label used in tables (e.g. ``"NYC"``).
+        Short label used in tables, pair names (``"NYC/LA"``) and file names (e.g. ``"NYC"``):
+        1 to 64 characters, no ``/``, ``\\``, ``:``, ``,`` and no control characters
+        (:func:`check_station_name`).
     lat_deg, lon_deg : float
         Latitude in [-90, 90] and east longitude in [-180, 360) [deg].
     altitude_m : float
@@ -34,6 +37,7 @@ class GroundStation:
     altitude_m: float = 0.0
 
     def __post_init__(self):
+        check_station_name(self.name)
         for field, value in (("lat_deg", self.lat_deg), ("lon_deg", self.lon_deg),
                              ("altitude_m", self.altitude_m)):
             if not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -50,6 +54,26 @@ class GroundStation:
             raise InputError(
                 f"station {self.name!r}: altitude_m = {self.altitude_m} is outside [-500, 100000] m"
             )
+
+
+MAX_NAME_LENGTH = 64
+FORBIDDEN_NAME_CHARACTERS = "/\\:,"  # pair separator, path separators, the NAME:LAT:LON and list separators
+
+
+def check_station_name(name) -> str:
+    """A station name that cannot break a pair name (``A/B``), a file name or a TOML file:
+    1 to 64 characters, no ``/``, ``\\``, ``:``, ``,``, no control characters, no leading or
+    trailing blanks; a one-line InputError otherwise."""
+    if not isinstance(name, str):
+        raise InputError(f"station name = {name!r} is not allowed; it must be a string")
+    bad = sorted({c for c in name if c in FORBIDDEN_NAME_CHARACTERS or unicodedata.category(c)[0] == "C"})
+    if not name.strip() or len(name) > MAX_NAME_LENGTH or bad or name != name.strip():
+        why = (f"it contains {', '.join(repr(c) for c in bad)}" if bad else "it is empty" if not name.strip()
+               else f"it is longer than {MAX_NAME_LENGTH} characters" if len(name) > MAX_NAME_LENGTH
+               else "it starts or ends with a blank")
+        raise InputError(f"station name = {name!r} is not allowed; {why} (a name is 1-{MAX_NAME_LENGTH} characters "
+                         "without / \\ : , or control characters: it names pairs A/B and files)")
+    return name
 
 
 @lru_cache(maxsize=1)

@@ -7,15 +7,46 @@ window of the sync rule is a running sum along the last axis.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
+from qcsnet.budget import check_allocation
 from qcsnet.constants import EARTH_ROTATION_RAD_S
 from qcsnet.errors import InputError
 from qcsnet.network.geometry import eci_to_ecef, range_and_elevation, satellite_eci
 from qcsnet.network.stations import stations_ecef
 
 CHUNK_SAMPLES = 4_000_000  # satellite-station-time samples per chunk: bounds working memory
+CHUNK_BYTES_PER_SAMPLE = 120  # working memory of one chunk sample: positions, range, elevation, rates (float64)
+TRACE_BYTES_PER_SAMPLE = 4  # one stored trace array (float32) per satellite-station-time sample
+LARGE_STATIONS = 200  # above this many stations a run warns: pairs grow as the square
+
+
+class LargeRunWarning(UserWarning):
+    """A run is allowed but large (many stations or pairs): it may take long (the CLI shows it in one line)."""
+
+
+def warn_large(message: str) -> None:
+    """One-line warning that a run is large but allowed."""
+    warnings.warn(message, LargeRunWarning, stacklevel=3)
+
+
+def connection_memory_bytes(n_satellites: int, n_stations: int, n_times: int, arrays: int = 2) -> float:
+    """Peak memory of :func:`connection_rates` [bytes]: ``arrays`` stored (S, G, T) float32
+    traces plus the working memory of one time chunk."""
+    samples = float(n_satellites) * n_stations * n_times
+    chunk = min(samples, max(CHUNK_SAMPLES, float(n_satellites) * n_stations))
+    return samples * TRACE_BYTES_PER_SAMPLE * arrays + chunk * CHUNK_BYTES_PER_SAMPLE
+
+
+def check_connection_memory(n_satellites: int, n_stations: int, n_times: int, arrays: int = 2, copies: int = 1,
+                            extra_bytes: float = 0.0, what: str = "the connection traces") -> None:
+    """Refuse (:class:`~qcsnet.budget.MemoryBudgetError`) traces above the memory budget, before allocating."""
+    nbytes = connection_memory_bytes(n_satellites, n_stations, n_times, arrays) * copies + extra_bytes
+    check_allocation(f"{what} ({n_satellites:,} satellites x {n_stations:,} stations x {n_times:,} time steps"
+                     f"{f' x {copies} altitudes' if copies > 1 else ''})", nbytes,
+                     "use fewer satellites or stations, a shorter span (days) or a longer step_s")
 
 
 MAX_TIME_SAMPLES = 20_000_000  # samples of one time grid at most (about 230 days at 1 s, 6 years at 10 s)
@@ -88,6 +119,7 @@ def connection_rates(constellation, stations, hardware, t_s, j2=False,
     """
     S, G, T = constellation.n_satellites, len(stations), len(t_s)
     names = ["uplink_hz", "downlink_hz"] + (["range_m", "elevation_deg"] if with_geometry else [])
+    check_connection_memory(S, G, T, len(names))
     out = {k: np.zeros((S, G, T), dtype=np.float32) for k in names}
     for sl, up, down, rng, sin_el in iter_connection_rates(constellation, stations, hardware, t_s, j2,
                                                            rotation_rad_s):
@@ -113,6 +145,10 @@ def station_coverage(constellation, stations, hardware, t_s, rc_hz, j2=False,
         The best uplink rate over satellites at each instant [1/s].
     """
     G, T = len(stations), len(t_s)
+    check_allocation(f"the coverage traces ({G:,} stations x {T:,} time steps)",
+                     G * T * 5.0 + min(float(constellation.n_satellites) * G * T,
+                                       max(CHUNK_SAMPLES, float(constellation.n_satellites) * G))
+                     * CHUNK_BYTES_PER_SAMPLE, "use fewer stations, a shorter span (days) or a longer step_s")
     covered = np.zeros((G, T), dtype=bool)
     best = np.zeros((G, T), dtype=np.float32)
     for sl, up, _, _, _ in iter_connection_rates(constellation, stations, hardware, t_s, j2, rotation_rad_s):

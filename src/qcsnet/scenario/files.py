@@ -21,31 +21,54 @@ def _field_path(loc) -> str:
     return ".".join(str(x) for x in loc if isinstance(x, int) or (x not in _UNION_BRANCHES and "[" not in x))
 
 
+def _shown_value(v) -> str | None:
+    """The value given, as the message shows it: None for a whole table (the message names
+    the key that failed), long values shortened so the error stays one readable line."""
+    if isinstance(v, (dict, BaseModel)) or (isinstance(v, list) and any(isinstance(x, (dict, list)) for x in v)):
+        return None
+    text = repr(v)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _message(e) -> str:
+    msg = e["msg"].removeprefix("Value error, ")
+    for key in ("gt", "ge", "lt", "le"):  # 1e+12, not 1000000000000
+        limit = (e.get("ctx") or {}).get(key)
+        if isinstance(limit, (int, float)) and not isinstance(limit, bool) and abs(limit) >= 1e5:
+            msg = msg.replace(str(limit), f"{limit:g}")
+    return msg
+
+
 def format_validation_error(exc: ValidationError) -> str:
-    """One line per pydantic error: the dotted field, the value given and what is allowed.
+    """One line for all of pydantic's errors: the dotted field, the value given and what is allowed.
 
     For a union (a station as a code string or as a table) only the member that matched the
     input's shape reports, so the user reads why their table is wrong, not that it is not
-    a string.
+    a string. A whole table's value is never printed (the message names the key).
     """
     errors = exc.errors()
     paths = [_field_path(e["loc"]) for e in errors]
     specific = {p for p, e in zip(paths, errors, strict=True) if e["type"] not in _TYPE_ERRORS}
+
+    def superseded(loc):
+        return any(p == loc or p.startswith(loc + ".") or not loc for p in specific)
+
     parts = []
     for loc, e in zip(paths, errors, strict=True):
-        if e["type"] in _TYPE_ERRORS and loc in specific:
+        if e["type"] in _TYPE_ERRORS and specific and superseded(loc):
             continue
-        msg = e["msg"].removeprefix("Value error, ")
+        msg = _message(e)
+        shown = _shown_value(e.get("input")) if "input" in e and e["type"] != "missing" else None
         if e["type"] == "extra_forbidden":
             parts.append(f"{loc}: unknown key (allowed keys are listed by `qcsnet network --print-config`)")
-        elif e["type"] == "value_error" and isinstance(e.get("input"), dict):
+        elif e["type"] == "value_error" and isinstance(e.get("input"), (dict, BaseModel)):
             # a whole table failed its core object's check; the message names the key
             parts.append(f"{loc}.{msg}" if loc and re.match(r"\w+ = ", msg) else f"{loc}: {msg}" if loc else msg)
-        elif "input" in e and e["type"] != "missing":
-            parts.append(f"{loc} = {e['input']!r}: {msg}")
+        elif shown is not None:
+            parts.append(f"{loc} = {shown}: {msg}")
         else:
-            parts.append(f"{loc}: {msg}")
-    return "; ".join(parts)
+            parts.append(f"{loc}: {msg}" if loc else msg)
+    return "; ".join(dict.fromkeys(parts))
 
 
 def read_toml(path, what="scenario") -> dict:

@@ -7,10 +7,42 @@ ranges are defined once, in the core: ``[hardware]`` is
 ``[acquisition]`` is :class:`~qcsnet.photon.acquisition.AcquisitionSettings` (the
 settings of one acquisition that the network's cut-off rate ``rc = "auto"`` is derived
 from). Each table's values are checked by building the core object.
+
+Every value is checked strictly (``orbits = true`` or ``orbits = "2"`` is refused, not
+coerced; an int is accepted where a float is expected) and against a documented range
+with a physical ceiling (the ``MAX_*``/``MIN_*`` constants below and in
+:mod:`qcsnet.network.constellation`), so that nothing absurd reaches the numerics and no
+list or array is sized from an unchecked number:
+
+=========================  =============================================================
+key                        allowed
+=========================  =============================================================
+altitude_km                1 to 100 distinct values, each in (0, 100,000] km
+orbits                     integer in [1, 10,000]
+sats_per_orbit             integer in [1, 100,000]; orbits x sats_per_orbit <= 100,000
+tilt_deg                   1 or ``orbits`` values, each in [-90, 90] deg; not with walker/planes
+walker                     "i:t/p/f", i in [0, 180], t <= 100,000; not with planes
+planes                     1 to 10,000 tables; altitude_km (0, 100,000], inclination_deg
+                           [0, 180], raan_deg / phase_deg [-360, 360], satellites [1, 100,000]
+raan_deg, phase_deg        [-360, 360] deg
+tau_s                      "auto" or 1 to 100 values in [0, 1e8] s
+rc                         "auto" or 1 to 100 values in [0, 1e12] ebits/s
+days                       (0, 3660] (ten years)
+step_s                     [0.001, 86,400] s (and at most the span)
+stations                   2 to 10,000 (a pass or a study takes fewer); names as
+                           :func:`qcsnet.network.stations.check_station_name`, distinct
+                           ignoring case
+hardware                   :class:`LinkHardware`'s ranges, and wavelength_nm in [100, 100,000],
+                           source_rate_hz <= 1e12, apertures <= 100 m
+acquisition                :class:`AcquisitionSettings`' ranges, and trials in [1, 100,000],
+                           precision_ns in [0.001, 1e6], round_trip_tol_ps in [0, 1e6]
+timing.warmup_days         [0, 30]; timing.seed integer in [0, 2**64)
+=========================  =============================================================
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import fields
 from typing import Literal
 
@@ -18,7 +50,15 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from qcsnet.cutoff import NETWORK_PRECISION_NS, NETWORK_TRIALS
 from qcsnet.errors import InputError
-from qcsnet.network.constellation import PAPER_TILT_DEG, Constellation, OrbitalPlane, alternating_tilts
+from qcsnet.network.constellation import (
+    MAX_ALTITUDE_M,
+    MAX_PLANES,
+    MAX_SATELLITES,
+    PAPER_TILT_DEG,
+    Constellation,
+    OrbitalPlane,
+    alternating_tilts,
+)
 from qcsnet.network.hardware import APERTURE_READINGS, PAPER_WAVELENGTH_NM, LinkHardware
 from qcsnet.network.metrics import DEFAULT_LOSS_AVERAGE, LOSS_AVERAGES
 from qcsnet.network.stations import GroundStation, parse_station
@@ -29,23 +69,44 @@ from qcsnet.timing.kinematics import TLEOrbit
 from qcsnet.timing.network_time import DEFAULT_WARMUP_S
 
 
+def _field_default(model, name):
+    """The default of a pydantic field (its default factory's value where it has one)."""
+    f = model.model_fields[name]
+    return f.default_factory() if f.default_factory is not None else f.default
+
+
 def _default(cls, name):
     """The default of dataclass field ``name`` (the one place it is defined)."""
     return next(f.default for f in fields(cls) if f.name == name)
 
 
+MAX_ALTITUDE_KM = MAX_ALTITUDE_M / 1e3  # 100,000 km
+MAX_DAYS = 3660.0  # ten years of simulated span
+MIN_STEP_S, MAX_STEP_S = 1e-3, 86_400.0  # time step: 1 ms to 1 day
+MAX_TAU_S = 1e8  # hold-over: about three years, the longest any clock model is asked for
+MAX_RC_EBITS_S = 1e12  # cut-off rate: above any pair source
+MAX_LIST = 100  # values of one list key (altitudes, taus, rates): each multiplies the run
+MAX_STATIONS = 10_000  # stations of one scenario (pairs grow as the square)
+MAX_SEED = 2**64 - 1
+
+
 def _number_list(values, what, rule, ok):
-    """A non-empty list of numbers each passing ``ok``; pydantic's ValueError otherwise."""
+    """A non-empty list of at most MAX_LIST numbers each passing ``ok``; pydantic's ValueError otherwise."""
     if not values:
         raise ValueError(f"give at least one {what}")
+    if len(values) > MAX_LIST:
+        raise ValueError(f"{len(values)} values given; at most {MAX_LIST} are allowed")
     for v in values:
-        if not ok(v):
+        if not (math.isfinite(v) and ok(v)):
             raise ValueError(f"{v} is not allowed; {rule}")
+    if len(set(values)) != len(values):
+        dup = sorted({v for v in values if values.count(v) > 1})
+        raise ValueError(f"{', '.join(f'{v:g}' for v in dup)} given more than once; give distinct values")
     return values
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, strict=True)
 
 
 class _CoreTable(_Model):
@@ -68,10 +129,11 @@ class HardwareConfig(_CoreTable):
     """Link hardware: the fields of :class:`~qcsnet.network.hardware.LinkHardware` (the
     wavelength in nm)."""
 
-    wavelength_nm: float = PAPER_WAVELENGTH_NM
-    source_rate_hz: float = _default(LinkHardware, "source_rate_hz")
-    satellite_aperture_m: float = _default(LinkHardware, "satellite_aperture_m")
-    ground_aperture_m: float = _default(LinkHardware, "ground_aperture_m")
+    wavelength_nm: float = Field(PAPER_WAVELENGTH_NM, ge=100.0, le=100_000.0, allow_inf_nan=False)  # UV to far IR
+    source_rate_hz: float = Field(_default(LinkHardware, "source_rate_hz"), le=1e12, allow_inf_nan=False)
+    satellite_aperture_m: float = Field(_default(LinkHardware, "satellite_aperture_m"), le=100.0,
+                                        allow_inf_nan=False)
+    ground_aperture_m: float = Field(_default(LinkHardware, "ground_aperture_m"), le=100.0, allow_inf_nan=False)
     satellite_fill_factor: float = _default(LinkHardware, "satellite_fill_factor")
     ground_fill_factor: float = _default(LinkHardware, "ground_fill_factor")
     zenith_transmittance: float = _default(LinkHardware, "zenith_transmittance")
@@ -104,9 +166,9 @@ class AcquisitionConfig(_CoreTable):
     relative_drift: float = _default(AcquisitionSettings, "relative_drift")
     local_loss_db: float = _default(AcquisitionSettings, "local_loss_db")
     estimator: Literal[ESTIMATOR_CHOICES] = "fft-emulated"
-    round_trip_tol_ps: float | None = Field(ROUND_TRIP_TOL_PS, ge=0)
-    trials: int = Field(NETWORK_TRIALS, ge=1)
-    precision_ns: float = Field(NETWORK_PRECISION_NS, gt=0, allow_inf_nan=False)
+    round_trip_tol_ps: float | None = Field(ROUND_TRIP_TOL_PS, ge=0, le=1e6, allow_inf_nan=False)
+    trials: int = Field(NETWORK_TRIALS, ge=1, le=100_000)
+    precision_ns: float = Field(NETWORK_PRECISION_NS, ge=1e-3, le=1e6, allow_inf_nan=False)
 
     def build(self, source_rate_hz: float = _default(AcquisitionSettings, "source_rate_hz")) -> AcquisitionSettings:
         """The :class:`AcquisitionSettings` of one acquisition with this table's values."""
@@ -123,7 +185,7 @@ class TimingConfig(_Model):
     reference: str | None = None
     ground_clock: str = "hmaser"
     warmup_days: float = Field(DEFAULT_WARMUP_S / 86_400.0, ge=0, le=30, allow_inf_nan=False)
-    seed: int = Field(0, ge=0)
+    seed: int = Field(0, ge=0, le=MAX_SEED)
 
     @model_validator(mode="after")
     def _clock(self):
@@ -145,11 +207,11 @@ class StationConfig(_CoreTable):
 
 
 class PlaneConfig(_CoreTable):
-    altitude_km: float = Field(gt=0)  # checked here too, so the message names the key in km
-    inclination_deg: float
-    raan_deg: float = 0.0
-    phase_deg: float = 0.0
-    satellites: int = 1
+    altitude_km: float = Field(gt=0, le=MAX_ALTITUDE_KM, allow_inf_nan=False)  # here too: the message names km
+    inclination_deg: float = Field(ge=0, le=180, allow_inf_nan=False)
+    raan_deg: float = Field(0.0, ge=-360, le=360, allow_inf_nan=False)
+    phase_deg: float = Field(0.0, ge=-360, le=360, allow_inf_nan=False)
+    satellites: int = Field(1, ge=1, le=MAX_SATELLITES)
 
     def build(self) -> OrbitalPlane:
         return OrbitalPlane(self.altitude_km * 1e3, self.inclination_deg, self.raan_deg, self.phase_deg,
@@ -162,21 +224,22 @@ class NetworkScenario(_Model):
     +50/-50) at each of ``altitude_km``. ``tau_s = "auto"`` derives the hold-over from
     ``satellite_clock`` (a preset or a TOML clock file) for ``acquisition.precision_ns``."""
 
-    stations: list[str | StationConfig] = Field(default_factory=lambda: ["NYC", "LA", "SEA", "ATL"])
+    stations: list[str | StationConfig] = Field(default_factory=lambda: ["NYC", "LA", "SEA", "ATL"],
+                                                max_length=MAX_STATIONS)
     altitude_km: list[float] = Field(default_factory=lambda: [500.0])
-    orbits: int = Field(2, ge=1)
-    sats_per_orbit: int = Field(5, ge=1)
+    orbits: int = Field(2, ge=1, le=MAX_PLANES)
+    sats_per_orbit: int = Field(5, ge=1, le=MAX_SATELLITES)
     tilt_deg: list[float] | None = None
     walker: str | None = None
-    planes: list[PlaneConfig] | None = None
-    raan_deg: float = 0.0
-    phase_deg: float = 0.0
+    planes: list[PlaneConfig] | None = Field(None, min_length=1, max_length=MAX_PLANES)
+    raan_deg: float = Field(0.0, ge=-360, le=360, allow_inf_nan=False)
+    phase_deg: float = Field(0.0, ge=-360, le=360, allow_inf_nan=False)
     j2: bool = False
     tau_s: Literal["auto"] | list[float] = Field(default_factory=lambda: [100.0, 200.0, 500.0])
     satellite_clock: str | None = None
     tle: list[str] | None = None  # the two element lines of a satellite for `qcsnet pass`
     rc: Literal["auto"] | list[float] = Field(default_factory=lambda: [200.0, 500.0])
-    days: float = Field(3.0, gt=0, allow_inf_nan=False)
+    days: float = Field(3.0, gt=0, le=MAX_DAYS, allow_inf_nan=False)
     step_s: float = Field(10.0, gt=0, allow_inf_nan=False)
     loss_average: Literal[LOSS_AVERAGES] = DEFAULT_LOSS_AVERAGE
     hardware: HardwareConfig = Field(default_factory=HardwareConfig)
@@ -186,19 +249,43 @@ class NetworkScenario(_Model):
     @field_validator("altitude_km")
     @classmethod
     def _altitudes(cls, v):
-        return _number_list(v, "altitude", "altitudes must be > 0 km", lambda a: a > 0)
+        return _number_list(v, "altitude", f"altitudes must be in (0, {MAX_ALTITUDE_KM:,.0f}] km",
+                            lambda a: 0 < a <= MAX_ALTITUDE_KM)
 
     @field_validator("tau_s")
     @classmethod
     def _taus(cls, v):
-        return v if v == "auto" else _number_list(v, "hold-over time", "hold-over times must be >= 0 s",
-                                                  lambda t: t >= 0)
+        return v if v == "auto" else _number_list(v, "hold-over time",
+                                                  f"hold-over times must be in [0, {MAX_TAU_S:g}] s",
+                                                  lambda t: 0 <= t <= MAX_TAU_S)
 
     @field_validator("rc")
     @classmethod
     def _rcs(cls, v):
-        return v if v == "auto" else _number_list(v, "cut-off rate", "cut-off rates must be >= 0 ebits/s",
-                                                  lambda r: r >= 0)
+        return v if v == "auto" else _number_list(v, "cut-off rate",
+                                                  f"cut-off rates must be in [0, {MAX_RC_EBITS_S:g}] ebits/s",
+                                                  lambda r: 0 <= r <= MAX_RC_EBITS_S)
+
+    @field_validator("step_s")
+    @classmethod
+    def _step(cls, v):
+        if not MIN_STEP_S <= v <= MAX_STEP_S:
+            raise ValueError(f"it must be in [{MIN_STEP_S:g}, {MAX_STEP_S:g}] s (1 ms to 1 day)")
+        return v
+
+    @field_validator("tilt_deg")
+    @classmethod
+    def _tilt_values(cls, v):
+        if v is None:
+            return v
+        if not v:
+            raise ValueError("give at least one tilt angle (or leave tilt_deg out for the paper's +50/-50)")
+        if len(v) > MAX_PLANES:
+            raise ValueError(f"{len(v)} tilts given; at most {MAX_PLANES:,} orbits are allowed")
+        for t in v:
+            if not (math.isfinite(t) and -90 <= t <= 90):
+                raise ValueError(f"{t} is not allowed; tilts must be in [-90, 90] deg (0 = polar)")
+        return v
 
     @model_validator(mode="after")
     def _tle(self):
@@ -231,32 +318,69 @@ class NetworkScenario(_Model):
                                  "give one per orbit (or one for all)")
         return self
 
+    @model_validator(mode="after")
+    def _one_constellation_form(self):
+        """``planes``, ``walker`` and the tilt design exclude each other: a key of another form
+        given with a value other than its default is refused, not silently ignored."""
+        form, ignored = None, ()
+        if self.planes is not None:
+            form, ignored = "planes", ("walker", "tilt_deg", "orbits", "sats_per_orbit", "raan_deg", "phase_deg",
+                                       "altitude_km")
+        elif self.walker is not None:
+            form, ignored = "walker", ("tilt_deg", "orbits", "sats_per_orbit", "raan_deg", "phase_deg")
+        for key in ignored:
+            if key in self.model_fields_set and getattr(self, key) != _field_default(type(self), key):
+                what = "the planes carry their own" if form == "planes" else "a Walker i:t/p/f sets its own planes"
+                raise ValueError(f"{key} = {getattr(self, key)!r} is not allowed with {form} ({what}); "
+                                 f"remove {key} or {form}")
+        return self
+
+    @model_validator(mode="after")
+    def _constellation(self):
+        """Build the constellation of the first altitude now, so that its errors (Walker
+        notation, counts, tilts) are reported at load time, before anything is allocated."""
+        try:
+            self._build_constellation(self.altitude_km[0])
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
+        return self
+
+    @model_validator(mode="after")
+    def _stations(self):
+        try:
+            self.build_stations()
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
+        return self
+
     def build_stations(self) -> list[GroundStation]:
         out = [parse_station(s) if isinstance(s, str) else s.build() for s in self.stations]
         names = [s.name for s in out]
-        dup = {n for n in names if names.count(n) > 1}
+        folded = [n.casefold() for n in names]
+        dup = {n for n, f in zip(names, folded, strict=True) if folded.count(f) > 1}
         if dup:
-            raise InputError(f"stations: {sorted(dup)} appear more than once")
+            raise InputError(f"stations: {sorted(dup)} appear more than once (names are compared ignoring case: "
+                             "they name files)")
         return out
 
     def build_constellations(self) -> dict[float, Constellation]:
         """Altitude label [km] -> Constellation, one per ``altitude_km`` (``planes`` carry their own)."""
-        out = {}
-        for alt_km in self.altitude_km:
-            alt_m = alt_km * 1e3
-            if self.planes:
-                c = Constellation(tuple(p.build() for p in self.planes))
-            elif self.walker:
-                c = Constellation.from_notation(self.walker, alt_m)
-            else:
-                tilts = self.tilt_deg or alternating_tilts(PAPER_TILT_DEG, self.orbits)
-                if len(tilts) == 1 and self.orbits > 1:
-                    c = Constellation.from_common_tilt(alt_m, tilts[0], self.orbits, self.sats_per_orbit,
-                                                       self.raan_deg, self.phase_deg)
-                else:
-                    c = Constellation.from_tilts(alt_m, tilts, self.sats_per_orbit, self.raan_deg, self.phase_deg)
-            out[alt_km] = c
-        return out
+        return {alt_km: self._build_constellation(alt_km) for alt_km in self.altitude_km}
+
+    def _build_constellation(self, alt_km: float) -> Constellation:
+        alt_m = alt_km * 1e3
+        if self.planes:
+            return Constellation(tuple(p.build() for p in self.planes))
+        if self.walker:
+            return Constellation.from_notation(self.walker, alt_m)
+        if self.orbits * self.sats_per_orbit > MAX_SATELLITES:
+            raise InputError(f"orbits x sats_per_orbit = {self.orbits} x {self.sats_per_orbit} is not allowed; a "
+                             f"constellation holds at most {MAX_SATELLITES:,} satellites")
+        tilts = self.tilt_deg or alternating_tilts(PAPER_TILT_DEG, self.orbits)
+        if len(tilts) == 1 and self.orbits > 1:
+            return Constellation.from_common_tilt(alt_m, tilts[0], self.orbits, self.sats_per_orbit,
+                                                  self.raan_deg, self.phase_deg)
+        return Constellation.from_tilts(alt_m, tilts, self.sats_per_orbit, self.raan_deg, self.phase_deg)
 
     def build_acquisition(self) -> AcquisitionSettings:
         """The acquisition settings, with the hardware's source rate."""

@@ -6,12 +6,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from qcsnet.budget import check_allocation
 from qcsnet.errors import InputError
-from qcsnet.network.constellation import alternating_tilts
-from qcsnet.network.traces import connection_rates, hold_over_samples, sync_trace, time_grid_s
+from qcsnet.network.constellation import MAX_PLANES, MAX_SATELLITES, alternating_tilts
+from qcsnet.network.traces import connection_rates, hold_over_samples, sync_trace, time_grid_s, time_grid_size
 from qcsnet.scenario import NetworkScenario, scenario_rc_hz, scenario_tau_s, validate_scenario
 
 PANELS = ("tau_s", "sats_per_orbit", "orbits", "tilt_deg")
+MAX_PANEL_VALUES = 100  # values of one panel: each is a run of its own
 
 
 def _pair_rates(cfg: NetworkScenario, names):
@@ -49,6 +51,18 @@ def pair_traces(cfg: NetworkScenario, pair=("NYC", "LA"), panel: str | None = No
         raise InputError(f"panel = {panel!r} is not known; allowed are {', '.join(PANELS)}")
     if panel is not None and not values:
         raise InputError("panel needs at least one value")
+    if values is not None:
+        values = list(values)
+        if len(values) > MAX_PANEL_VALUES:
+            raise InputError(f"values: {len(values)} given; a panel takes at most {MAX_PANEL_VALUES}")
+        if len(set(values)) != len(values):
+            dup = sorted({v for v in values if values.count(v) > 1})
+            raise InputError(f"values = {values!r} is not allowed; {', '.join(f'{v:g}' for v in dup)} given more "
+                             "than once (give distinct values)")
+    n_variants = 1 if panel is None else len(values)
+    check_allocation(f"the sync traces ({n_variants} panel values x 2 stations x time)",
+                     n_variants * 2 * 4.0 * time_grid_size(cfg.days * 86400.0, cfg.step_s),
+                     "give fewer --values, a shorter span (days) or a longer step_s")
     variants = [(None, cfg)] if panel is None else [(v, _variant(cfg, panel, v)) for v in values]
     t, base_up = _pair_rates(cfg, pair)
     sync = np.zeros((len(variants), 2, t.size), dtype=np.float32)
@@ -77,8 +91,9 @@ def _variant(cfg: NetworkScenario, panel, value):
     elif panel == "tilt_deg":
         data["tilt_deg"] = alternating_tilts(value, cfg.orbits)
     else:
-        if not float(value).is_integer() or value < 1:
-            raise InputError(f"{panel} = {value!r} is not allowed; it must be a whole number >= 1")
+        top = MAX_PLANES if panel == "orbits" else MAX_SATELLITES
+        if not float(value).is_integer() or not 1 <= value <= top:
+            raise InputError(f"{panel} = {value!r} is not allowed; it must be a whole number in [1, {top:,}]")
         data[panel] = int(value)
         if panel == "orbits" and cfg.tilt_deg is not None:
             data["tilt_deg"] = alternating_tilts(abs(cfg.tilt_deg[0]), int(value))

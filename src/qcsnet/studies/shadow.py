@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from qcsnet.budget import check_allocation
 from qcsnet.constants import EARTH_RADIUS_M
 from qcsnet.errors import InputError
 from qcsnet.network.geometry import (
@@ -28,6 +29,13 @@ from qcsnet.network.geometry import (
     station_ecef,
 )
 from qcsnet.network.hardware import LinkHardware
+from qcsnet.network.traces import warn_large
+
+MAX_ALTITUDE_KM = 100_000.0  # as a scenario's altitude_km
+MAX_RC_EBITS_S = 1e12  # as a scenario's rc
+MAX_TAU_S = 86_400.0  # a day of hold-over: the swept shadow is then a band around the Earth
+SLOW_SWEEP_STEPS = 1_000  # steps of the swept shadow above which a run warns (each maps the whole grid)
+GRID_BYTES_PER_CELL = 8 * 16  # float64 working arrays per grid cell (position, range, elevation, rate)
 
 
 def slant_range_m(theta_rad, altitude_m, earth_radius_m=EARTH_RADIUS_M):
@@ -100,15 +108,26 @@ def shadow(altitude_km=500.0, rc_hz=200.0, tau_s=0.0, hardware: LinkHardware | N
     import xarray as xr
 
     hardware = hardware or LinkHardware()
-    for name, v, ok, allowed in (("altitude_km", altitude_km, altitude_km > 0, "> 0 km"),
-                                 ("rc", rc_hz, rc_hz >= 0, ">= 0 ebits/s"),
-                                 ("tau_s", tau_s, tau_s >= 0, ">= 0 s"),
-                                 ("grid_deg", grid_deg, 0 < grid_deg <= 10, "in (0, 10] deg")):
-        if not (math.isfinite(v) and ok):
+    for name, v, check, allowed in (
+            ("altitude_km", altitude_km, lambda x: 0 < x <= MAX_ALTITUDE_KM, f"in (0, {MAX_ALTITUDE_KM:,.0f}] km"),
+            ("rc", rc_hz, lambda x: 0 <= x <= MAX_RC_EBITS_S, f"in [0, {MAX_RC_EBITS_S:g}] ebits/s"),
+            ("tau_s", tau_s, lambda x: 0 <= x <= MAX_TAU_S, f"in [0, {MAX_TAU_S:g}] s (a day)"),
+            ("inclination_deg", inclination_deg, lambda x: 0 <= x <= 180, "in [0, 180] deg"),
+            ("lat_deg", lat_deg, lambda x: -90 <= x <= 90, "in [-90, 90] deg"),
+            ("lon_deg", lon_deg, lambda x: -180 <= x <= 360, "in [-180, 360] deg"),
+            ("grid_deg", grid_deg, lambda x: 0.01 <= x <= 10, "in [0.01, 10] deg"),
+            ("step_s", step_s, lambda x: 0.01 <= x <= 3600, "in [0.01, 3600] s")):
+        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and check(v)):
             raise InputError(f"{name} = {v!r} is not allowed; it must be {allowed}")
     alt = altitude_km * 1e3
-    theta_c = shadow_radius_rad(alt, hardware, rc_hz)
     n_t = max(2, int(math.ceil(tau_s / step_s)) + 1)
+    cells = (int(180.0 / grid_deg) + 2) * (int(360.0 / grid_deg) + 1)
+    check_allocation(f"the shadow map ({cells:,} grid cells, {n_t:,} steps along the track)",
+                     cells * GRID_BYTES_PER_CELL + n_t * 8.0 * 3 * 6, "use a shorter tau_s or a coarser grid")
+    if n_t > SLOW_SWEEP_STEPS:
+        warn_large(f"the swept shadow over tau_s = {tau_s:g} s takes {n_t:,} steps of {step_s:g} s, each over "
+                   f"{cells:,} grid cells: this run may take a long time")
+    theta_c = shadow_radius_rad(alt, hardware, rc_hz)
     t_sweep = np.linspace(-tau_s / 2, tau_s / 2, n_t)
     s_lat, s_lon = sub_satellite_track(alt, inclination_deg, lat_deg, lon_deg, t_sweep)
     swept_angle = track_angle_rad(s_lat, s_lon)
