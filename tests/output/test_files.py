@@ -105,6 +105,36 @@ class TestOneRunsSet:
         assert read_manifest(tmp_path)["files"] == ["a.csv", "a.nc", "b.nc"]
         assert not list(tmp_path.glob(f"{STAGING_PREFIX}*"))
 
+    def test_ctrl_c_during_the_commit_leaves_the_complete_set_to_be_finished(self, tmp_path, monkeypatch):
+        write_set(tmp_path, ["a.nc", "a.csv"], text="old")
+        real_apply, real_replace = files._apply, os.replace
+
+        def interrupted_apply(folder, staging):
+            calls = []
+
+            def replace(src, dst):
+                calls.append(src)
+                if len(calls) == 2:
+                    raise KeyboardInterrupt
+                real_replace(src, dst)
+
+            monkeypatch.setattr(files.os, "replace", replace)
+            try:
+                real_apply(folder, staging)
+            finally:
+                monkeypatch.setattr(files.os, "replace", real_replace)
+
+        monkeypatch.setattr(files, "_apply", interrupted_apply)
+        with pytest.raises(KeyboardInterrupt):
+            write_set(tmp_path, ["a.csv", "a.nc"], text="new")
+        monkeypatch.setattr(files, "_apply", real_apply)
+        assert len(list(tmp_path.glob(f"{STAGING_PREFIX}*"))) == 1  # kept: it holds the rest of the new set
+        recover(tmp_path)
+        assert [(tmp_path / n).read_text() for n in visible(tmp_path)] == ["new a.csv", "new a.nc"]
+        write_set(tmp_path, ["c.nc"], text="next")
+        assert visible(tmp_path) == ["c.nc"]
+        assert not list(tmp_path.glob(f"{STAGING_PREFIX}*"))
+
     def test_kept_folders_stay_for_their_command_and_go_with_the_next(self, tmp_path):
         (tmp_path / "points").mkdir()
         (tmp_path / "points" / "p.json").write_text("{}")

@@ -155,8 +155,9 @@ def output_set(out, command: str, *, keep=(), replaces=()):
             yield staging
             _commit(folder, staging, command, list(keep), list(replaces))
         except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
-            raise
+            if not (staging / READY).is_file():  # the new set never became current: drop it
+                shutil.rmtree(staging, ignore_errors=True)
+            raise  # (interrupted while moving a complete set in: the next run finishes the move)
     finally:
         _unlock(lock)
 
@@ -278,10 +279,13 @@ def _lock(folder: Path):
     fd = os.open(folder / LOCK, os.O_RDWR | os.O_CREAT, 0o666)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
+    except BlockingIOError:
         os.close(fd)
         raise InputError(f"out = {str(folder)!r} is being written by another qcsnet run; wait for it to "
                          "finish or give another --out") from None
+    except OSError:  # a file system without locks (some network mounts): go on unlocked
+        os.close(fd)
+        return None
     _HELD_LOCKS.add(fd)
     return fd
 
