@@ -186,8 +186,7 @@ LEGACY = typer.Option(None, "--legacy/--no-legacy",
 def _read(path, fmt, channel=None, legacy=None):
     from qcsnet.photon.timestamp_files import read_timestamps
 
-    with one_line_warnings():
-        t, _ = read_timestamps(path, fmt, channel=channel, legacy=legacy)
+    t, _ = read_timestamps(path, fmt, channel=channel, legacy=legacy)
     if t.size == 0:
         raise InputError(f"timestamp file {path!r} has no events" + (f" on channel {channel}" if channel else ""))
     return t
@@ -249,7 +248,8 @@ def offset(
              f"it must be in [0, {MAX_ROUND_TRIP_PS:g}] ps")
     need("round_trip_tol_ps", round_trip_tol_ps, lambda v: 0 <= v <= MAX_ROUND_TRIP_PS,
          f"it must be in [0, {MAX_ROUND_TRIP_PS:g}] ps")
-    s = [_read(p, fmt, legacy=legacy) for p in (alice_local, alice_remote, bob_local, bob_remote)]
+    with one_line_warnings():  # each distinct warning once
+        s = [_read(p, fmt, legacy=legacy) for p in (alice_local, alice_remote, bob_local, bob_remote)]
     for local, remote in ((s[0], s[3]), (s[2], s[1])):
         _check_search(window_ps, resolution_ps, jitter_ps, max_drift, local, remote)
     if round_trip_ps is not None:
@@ -292,8 +292,9 @@ def correlate(
     if file_b is None and (channel_a is None or channel_b is None):
         raise InputError("channel_a, channel_b: with one file give both --channel-a and --channel-b")
     _check_search(window_ps, resolution_ps, jitter_ps, 0.0)
-    a = _read(file_a, fmt, channel_a, legacy)
-    b = _read(file_b or file_a, fmt, channel_b, legacy)
+    with one_line_warnings():  # each distinct warning once
+        a = _read(file_a, fmt, channel_a, legacy)
+        b = _read(file_b or file_a, fmt, channel_b, legacy)
     _check_search(window_ps, resolution_ps, jitter_ps, 0.0, a, b)
     e = matched_filter(a, b, resolution_ps=resolution_ps, lag_window_ps=(-window_ps, window_ps),
                        jitter_fwhm_ps=jitter_ps,

@@ -18,7 +18,7 @@ MAX_FFT_BINS = 2**34  # circular correlation length; the memory budget usually r
 BYTES_PER_PAIR = 48  # pair_lags: counts, offsets, indices and lags, int64 each, plus the repeat temporaries
 BYTES_PER_FFT_BIN = 40  # circular_correlation: two int64 bincounts, their float32 copies, two half spectra
 BYTES_PER_HIST_BIN = 32  # matched filter: int64 bincount, float64 convolution, the joint search's sum
-MAX_DRIFT_STEPS = 100_000  # drift values one matched-filter search may scan
+MAX_DRIFT_STEPS = 20_000  # drift values one matched-filter search may scan (~1 ms each per 1e3 pairs)
 
 
 def check_lag_search(window_ps, resolution_ps, jitter_fwhm_ps, max_drift=0.0, duration_ps=0.0, n_local=0,

@@ -329,10 +329,12 @@ def _hex_words(data: np.ndarray, fmt: str, p: Path, line0: int) -> np.ndarray:
     if wrong.size:
         i = int(starts[wrong[0]])
         n = int(ends[wrong[0]] - i)
-        if (n, fmt) in ((8, "a2"), (16, "a0")):
-            why = f"is it {'a0' if n == 8 else 'a2'}?"
+        if (n, fmt) == (16, "a0"):
+            why = "is it a2?"
+        elif n < nd:
+            why = "truncated, or is it a0?" if (n, fmt) == (8, "a2") else "truncated?"
         else:
-            why = "truncated?" if n < nd else f"more than a {4 * nd}-bit word holds"
+            why = f"more than a {4 * nd}-bit word holds"
         raise InputError(f"timestamp file {_name(p)} line {_line_of(data, i, line0)}: {_text_of_line(data, i)!r} "
                          f"has {n} hex digits, an {fmt} word has {nd} ({why})")
     digits = v[digit].reshape(-1, nd).astype(np.uint64)
