@@ -17,9 +17,16 @@ from qcsnet.output.plots import save_plot
 PRECISION = typer.Option(1.0, "--precision-ns", help="Time-error budget [ns].")
 
 
+MIN_PRECISION_NS, MAX_PRECISION_NS = 1e-3, 1e6  # a time-error budget from 1 ps to 1 ms
+MAX_SEED = 2**64 - 1
+
+
 def _precision(precision_ns: float) -> float:
     if not (math.isfinite(precision_ns) and precision_ns > 0):
         raise InputError(f"precision_ns = {precision_ns!r} is not allowed; it must be a finite number > 0 ns")
+    if not MIN_PRECISION_NS <= precision_ns <= MAX_PRECISION_NS:
+        raise InputError(f"precision_ns = {precision_ns!r} is not allowed; it must be in [{MIN_PRECISION_NS:g}, "
+                         f"{MAX_PRECISION_NS:g}] ns (1 ps to 1 ms)")
     return precision_ns
 
 
@@ -131,7 +138,7 @@ def pass_command(
     from qcsnet.output.plots import plot_pass
     from qcsnet.scenario import load_scenario, run_pass_scenario
     from qcsnet.scenario.runner import read_tle
-    from qcsnet.timing.pass_level import COMPENSATIONS
+    from qcsnet.timing.pass_level import COMPENSATIONS, MAX_WINDOW_S, MAX_WINDOWS, MIN_WINDOW_S
 
     modes = [m.strip() for m in compensation.split(",")]
     for m in modes:
@@ -143,14 +150,17 @@ def pass_command(
             raise InputError(f"{name} = {v!r} is not allowed; it must be a finite number >= 0")
     if acquisition_ms is not None and not (math.isfinite(acquisition_ms) and acquisition_ms > 0):
         raise InputError(f"acquisition_ms = {acquisition_ms!r} is not allowed; it must be > 0 ms")
+    if acquisition_ms is not None and not MIN_WINDOW_S <= acquisition_ms / 1e3 <= MAX_WINDOW_S:
+        raise InputError(f"acquisition window = {acquisition_ms:g} ms is not allowed; it must be in "
+                         f"[{MIN_WINDOW_S * 1e3:g}, {MAX_WINDOW_S * 1e3:g}] ms")
     if not (math.isfinite(search_h) and 0 < search_h <= 24 * 30):
         raise InputError(f"search_h = {search_h!r} is not allowed; it must be in (0, 720] h")
     if station is not None and not station.strip():
         raise InputError("station = '' is not allowed; give a station name of the scenario")
-    if seed < 0:
-        raise InputError(f"seed = {seed} is not allowed; it must be an integer >= 0")
-    if max_windows is not None and max_windows < 1:
-        raise InputError(f"max_windows = {max_windows!r} is not allowed; it must be an integer >= 1")
+    if not 0 <= seed <= MAX_SEED:
+        raise InputError(f"seed = {seed} is not allowed; it must be an integer in [0, 2**64 - 1]")
+    if max_windows is not None and not 1 <= max_windows <= MAX_WINDOWS:
+        raise InputError(f"max_windows = {max_windows!r} is not allowed; it must be an integer in [1, {MAX_WINDOWS:,}]")
     cfg = load_scenario(scenario)
     lines = read_tle(tle) if tle is not None else None
     passes, start = run_pass_scenario(cfg, station, satellite, lines, date, acquisition_ms, modes, ephemeris_error_m,

@@ -22,9 +22,17 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from qcsnet.budget import check_allocation
 from qcsnet.errors import InputError
 from qcsnet.network.metrics import runs
-from qcsnet.network.traces import connection_rates, time_grid_s, time_grid_size
+from qcsnet.network.traces import (
+    LARGE_STATIONS,
+    connection_memory_bytes,
+    connection_rates,
+    time_grid_s,
+    time_grid_size,
+    warn_large,
+)
 from qcsnet.photon.acquisition import AcquisitionSettings
 from qcsnet.photon.surrogate import performance_from_rates
 from qcsnet.timing.clock_filter import NS, ClockFilter, state_noise
@@ -36,6 +44,32 @@ from qcsnet.timing.stability import stability
 PRIOR_TIME_ERROR_NS = 1000.0  # initial time offset of every clock: 1 us (1 sigma), before any sync
 PRIOR_FREQUENCY_DAYS = 1.0  # initial frequency uncertainty: the clock's ADEV at one day (1 sigma)
 DEFAULT_WARMUP_S = 43_200.0  # filter converges over half a day before statistics start
+LINK_BYTES_PER_SAMPLE = 40  # measurement arrays per satellite-station-time sample (counts, sigma, noise, masks)
+SURROGATE_CHUNK = 4_096  # link samples evaluated by the surrogate at once (each holds an 801-point integrand)
+SURROGATE_BYTES_PER_SAMPLE = 801 * 8 * 6  # working memory of one link sample in the surrogate
+LARGE_FILTER_CLOCKS = 100  # clocks in the filter above which a run warns: each step costs (3 N)^3
+
+
+def timing_memory_bytes(n_satellites: int, n_stations: int, n_times: int) -> float:
+    """Peak memory of :func:`run_timing` [bytes]: the connection traces, the measurement arrays,
+    every clock's simulated noise, the filter's covariance and one surrogate chunk."""
+    sgt = float(n_satellites) * n_stations * n_times
+    clocks = n_satellites + n_stations - 1
+    noise = 8.0 * n_times * (clocks + 3 * n_stations) + 16.0 * 4 * n_times * 3  # truth, outputs, one FFT
+    filt = 4 * 8.0 * (3 * clocks) ** 2  # P, F, Q and a product
+    return (connection_memory_bytes(n_satellites, n_stations, n_times) + sgt * LINK_BYTES_PER_SAMPLE + noise + filt
+            + min(sgt, SURROGATE_CHUNK) * SURROGATE_BYTES_PER_SAMPLE)
+
+
+def _performance_in_chunks(acquisition, up, down):
+    """:func:`performance_from_rates` over link samples in chunks (memory independent of their number;
+    every sample is computed on its own, so the values are those of one call)."""
+    if up.size <= SURROGATE_CHUNK:
+        return performance_from_rates(acquisition, up, down)
+    parts = [performance_from_rates(acquisition, up[i:i + SURROGATE_CHUNK], down[i:i + SURROGATE_CHUNK])
+             for i in range(0, up.size, SURROGATE_CHUNK)]
+    return type(parts[0])(*(np.concatenate([getattr(p, f) for p in parts])
+                            for f in ("success_probability", "sigma_ps", "bias_ps")))
 
 
 @dataclass(frozen=True)
@@ -128,6 +162,18 @@ class TimingResult:
         return ds
 
 
+def _steps(n: int, large: bool):
+    """range(n), with a progress bar on a terminal when the run is large."""
+    if large:
+        try:
+            from tqdm import tqdm
+
+            return tqdm(range(n), desc="timing steps", unit="step", disable=None, leave=False)
+        except ImportError:  # pragma: no cover
+            pass
+    return range(n)
+
+
 def _by_tau(values) -> dict:
     return {f"{tau:g}": (None if np.isnan(v) else float(v)) for tau, v in zip(REPORT_TAUS_S, values, strict=True)}
 
@@ -179,6 +225,15 @@ def run_timing(constellation, stations, hardware, acquisition: AcquisitionSettin
     if not (math.isfinite(warmup_s) and warmup_s >= 0):
         raise InputError(f"warmup = {warmup_s!r} s is not allowed; it must be >= 0")
     time_grid_size(duration_s, step_s)  # the reported span alone must hold at least two steps
+    n_t = time_grid_size(duration_s + warmup_s, step_s)
+    n_sat, n_clocks = constellation.n_satellites, constellation.n_satellites + len(stations) - 1
+    check_allocation(f"the timing run ({n_sat:,} satellites x {len(stations):,} stations x {n_t:,} time steps, "
+                     f"{n_clocks:,} clocks in the filter)", timing_memory_bytes(n_sat, len(stations), n_t),
+                     "use fewer satellites or stations, a shorter span (days) or a longer step_s")
+    large = len(stations) > LARGE_STATIONS or n_clocks > LARGE_FILTER_CLOCKS
+    if large:
+        warn_large(f"the clock filter holds {n_clocks:,} clocks ({len(stations):,} stations, {n_sat:,} satellites); "
+                   f"each of the {n_t:,} steps costs (3 x {n_clocks:,})^3 operations, so this run may take a long time")
     t = time_grid_s(duration_s + warmup_s, step_s)
     start = int(round(warmup_s / step_s))
     rates = connection_rates(constellation, stations, hardware, t, j2=j2)
@@ -202,7 +257,7 @@ def run_timing(constellation, stations, hardware, acquisition: AcquisitionSettin
     rng = np.random.default_rng(clock_seeds[-1])
     windows = max(1, int(math.floor(step_s / acquisition.acquisition_s)))
     visible = up > 0
-    perf = performance_from_rates(acquisition, up[visible], down[visible])
+    perf = _performance_in_chunks(acquisition, up[visible], down[visible])
     n_ok = np.zeros(up.shape, dtype=np.int32)
     n_ok[visible] = rng.binomial(windows, np.clip(perf.success_probability, 0.0, 1.0))
     sigma_w_ns = np.zeros(up.shape)
@@ -213,7 +268,7 @@ def run_timing(constellation, stations, hardware, acquisition: AcquisitionSettin
     measured = np.zeros((len(ground), T), dtype=bool)
     links = np.argwhere(n_ok.transpose(2, 0, 1) > 0)  # (time, satellite, station), time-sorted
     cursor = 0
-    for i in range(T):
+    for i in _steps(T, large):
         if i:
             filt.predict()
         while cursor < len(links) and links[cursor, 0] == i:

@@ -43,6 +43,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from qcsnet.budget import check_allocation
 from qcsnet.constants import SPEED_OF_LIGHT_M_S
 from qcsnet.errors import InputError
 from qcsnet.photon.acquisition import AcquisitionSettings
@@ -64,6 +65,7 @@ TRACK_MARGIN_PS = 2_000.0  # tracking prior: +-2 ns around the last estimate, pl
 SEARCH_STEP_S = 10.0  # coarse step of the pass search [s]
 MIN_WINDOW_S, MAX_WINDOW_S = 1e-3, 10.0  # acquisition windows from 1 ms to 10 s
 MAX_WINDOWS = 100_000  # windows simulated in one call at most (a 10 min pass at 10 ms is 60,000)
+STREAM_BYTES_PER_STAMP = 8 * 8  # a local timestamp (int64) and its working copies (generation, shift, search)
 
 
 @dataclass(frozen=True)
@@ -276,6 +278,11 @@ def simulate_pass(link: PassLink, settings: PassSettings, aos_s: float, los_s: f
     if n < 1:
         raise InputError(f"acquisition window = {T * 1e3:g} ms is longer than the pass ({(t_last - t_first):.3g} s); "
                          "shorten the window")
+    workers = min(4, os.cpu_count() or 1) if workers is None else max(1, int(workers))
+    stamps = 2 * (acq.source_rate_hz * acq.efficiency * 10 ** (-acq.local_loss_db / 10) + acq.dark_hz) * T
+    check_allocation(f"the photon streams of {workers} windows at once ({stamps:.3g} local timestamps per window of "
+                     f"{T * 1e3:g} ms)", workers * stamps * STREAM_BYTES_PER_STAMP,
+                     "shorten the window (acquisition_ms) or lower the source rate")
     t0s = t_first + T * np.arange(n)
     ss = np.random.SeedSequence([int(s.seed), 1])
     pass_seed, clock_seed, *window_seeds = ss.spawn(n + 2)
@@ -408,7 +415,6 @@ def simulate_pass(link: PassLink, settings: PassSettings, aos_s: float, los_s: f
         common = 0.5 * (rate_ab + rate_ba)  # the range-error rate; the clocks' part (+y, -y) is noise per window
         return ex_ab + rel + common * dt * 1e12, ex_ba - rel + common * dt * 1e12, half
 
-    workers = min(4, os.cpu_count() or 1) if workers is None else max(1, int(workers))
     rows = [None] * n
     with _pool(workers) as pool:
         # acquisition: windows search the whole +-1 us prior until one finds the peak; then each block of
