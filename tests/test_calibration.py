@@ -66,7 +66,7 @@ def test_shadow_shrinks_as_rc_grows():
     """Paper: "higher the cut-off rate R_c the smaller the shadow" (true once R_c binds)."""
     hw = LinkHardware()
     d = [shadow_extent_deg(hw, 0.0, rc_hz=rc)[0] for rc in (100.0, 200.0, 500.0, 2000.0)]
-    assert all(a > b for a, b in zip(d, d[1:]))
+    assert all(a > b for a, b in zip(d[:-1], d[1:], strict=True))
 
 
 def test_dual_link_reach_is_the_shadow_diameter(evidence):

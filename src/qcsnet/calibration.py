@@ -243,8 +243,12 @@ MEO_MIN_PERCENT_RATIO = 2.0  # "much" longer connectivity than LEO
 
 def checks(e: Evidence) -> list[Check]:
     """Every criterion of :class:`Evidence` against the paper, with its tolerance."""
-    from qcsnet.validation import (GAP_TOLERANCE_H, LOSS_BIAS_TOLERANCE_DB, LOSS_RMS_TOLERANCE_DB,
-                                   PERCENT_TOLERANCE_POINTS)
+    from qcsnet.validation import (
+        GAP_TOLERANCE_H,
+        LOSS_BIAS_TOLERANCE_DB,
+        LOSS_RMS_TOLERANCE_DB,
+        PERCENT_TOLERANCE_POINTS,
+    )
 
     out = [
         Check("loss_rms", "Table II loss RMS [dB]", e.loss_rms_db, "0", f"<= {LOSS_RMS_TOLERANCE_DB}",
@@ -256,29 +260,32 @@ def checks(e: Evidence) -> list[Check]:
         Check("gap_err", "Table II longest gap, mean |error| [h]", e.gap_mean_abs_h, "0", f"<= {GAP_TOLERANCE_H}",
               e.gap_mean_abs_h <= GAP_TOLERANCE_H),
         Check("never", "Table II never-connected rows disagreeing", e.never_connected_disagreements, "0",
-              f"<= {NEVER_CONNECTED_TOLERANCE_ROWS}", e.never_connected_disagreements <= NEVER_CONNECTED_TOLERANCE_ROWS),
+              f"<= {NEVER_CONNECTED_TOLERANCE_ROWS}",
+              e.never_connected_disagreements <= NEVER_CONNECTED_TOLERANCE_ROWS),
         Check("rc_drop", "R_c 200 -> 500: mean drop of % connected [points]", e.rc_effect_points,
               f"{e.paper_rc_effect_points:.2f}", f"cells within {RC_EFFECT_TOLERANCE_POINTS} on average",
               e.rc_effect_mean_abs <= RC_EFFECT_TOLERANCE_POINTS),
         Check("rc_binds", "R_c binds: fraction of cells R_c = 500 connects less", e.rc_binding_fraction, "most",
               f">= {RC_BINDING_MIN_FRACTION}", e.rc_binding_fraction >= RC_BINDING_MIN_FRACTION),
-        Check("diameter", "shadow diameter, 500 km, R_c = 200 [deg]", e.shadow_diameter_deg, f"{PAPER_SHADOW_DIAMETER_DEG:g}",
+        Check("diameter", "shadow diameter, 500 km, R_c = 200 [deg]", e.shadow_diameter_deg,
+              f"{PAPER_SHADOW_DIAMETER_DEG:g}",
               f"+- {SHADOW_DIAMETER_TOLERANCE_DEG:g}, set by R_c (not the mask)",
               abs(e.shadow_diameter_deg - PAPER_SHADOW_DIAMETER_DEG) <= SHADOW_DIAMETER_TOLERANCE_DEG
               and e.shadow_rate_limited),
     ]
     for tau, length in PAPER_SHADOW_LENGTH_DEG.items():
         tol = SHADOW_LENGTH_TOLERANCE_DEG[tau]
-        out.append(Check(f"len{tau:g}", f"shadow length, tau = {tau:g} s [deg]", e.shadow_length_deg[tau], f"{length:g}",
-                         f"+- {tol:g}", abs(e.shadow_length_deg[tau] - length) <= tol))
+        out.append(Check(f"len{tau:g}", f"shadow length, tau = {tau:g} s [deg]", e.shadow_length_deg[tau],
+                         f"{length:g}", f"+- {tol:g}", abs(e.shadow_length_deg[tau] - length) <= tol))
     lo, hi = DUAL_LINK_REACH_RANGE_KM
-    out.append(Check("reach", "dual-link reach, 500 km, tau = 0 [km]", e.dual_link_reach_km, "2000 (text), 3000 (figure)",
-                     f"in [{lo:.0f}, {hi:.0f}]", lo <= e.dual_link_reach_km <= hi))
+    out.append(Check("reach", "dual-link reach, 500 km, tau = 0 [km]", e.dual_link_reach_km,
+                     "2000 (text), 3000 (figure)", f"in [{lo:.0f}, {hi:.0f}]", lo <= e.dual_link_reach_km <= hi))
     mlo, mhi = MEO_LOSS_RANGE_DB
-    out.append(Check("meo_loss", "MEO 5000 km: uplink losses [dB], min..max", e.meo_uplink_loss_db[1], "larger, ~uniform",
-                     f"all in [{mlo:g}, {mhi:g}]", mlo <= e.meo_uplink_loss_db[0] and e.meo_uplink_loss_db[1] <= mhi))
-    out.append(Check("meo_ratio", "MEO / LEO mean % connected", e.meo_percent_ratio, "much higher", f">= {MEO_MIN_PERCENT_RATIO:g}",
-                     e.meo_percent_ratio >= MEO_MIN_PERCENT_RATIO))
+    out.append(Check("meo_loss", "MEO 5000 km: uplink losses [dB], min..max", e.meo_uplink_loss_db[1],
+                     "larger, ~uniform", f"all in [{mlo:g}, {mhi:g}]",
+                     mlo <= e.meo_uplink_loss_db[0] and e.meo_uplink_loss_db[1] <= mhi))
+    out.append(Check("meo_ratio", "MEO / LEO mean % connected", e.meo_percent_ratio, "much higher",
+                     f">= {MEO_MIN_PERCENT_RATIO:g}", e.meo_percent_ratio >= MEO_MIN_PERCENT_RATIO))
     return out
 
 

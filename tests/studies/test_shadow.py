@@ -12,7 +12,7 @@ from qcsnet.studies.shadow import shadow, shadow_radius_rad, slant_range_m
 
 
 def test_shadow_radius_is_mask_or_rate_limited():
-    h = LinkHardware()
+    h = LinkHardware(elevation_mask_deg=10.0)
     # mask-limited: the cap edge is where the elevation is the 10 deg mask
     e = math.radians(10.0)
     theta_mask = math.acos(EARTH_RADIUS_M * math.cos(e) / (EARTH_RADIUS_M + 500e3)) - e
@@ -22,6 +22,11 @@ def test_shadow_radius_is_mask_or_rate_limited():
     assert theta < theta_mask
     assert float(h.uplink_rate_hz(*slant_range_m(theta, 500e3))) == pytest.approx(5e4, rel=0.01)
     assert shadow_radius_rad(500e3, h, 1e9) == 0.0
+    # the default (no mask beyond the horizon): R_c = 200 sets the edge, above the horizon
+    d = LinkHardware()
+    theta = shadow_radius_rad(500e3, d, 200.0)
+    assert 0 < theta < math.acos(EARTH_RADIUS_M / (EARTH_RADIUS_M + 500e3))
+    assert float(d.uplink_rate_hz(*slant_range_m(theta, 500e3))) == pytest.approx(200.0, rel=0.01)
 
 
 def test_shadow_map_and_length_along_track():

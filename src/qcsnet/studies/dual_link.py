@@ -4,7 +4,7 @@ equatorial satellite passing over both.
 
 Over one synodic pass period P = 2 pi / (n - omega_E) (the sub-satellite point's period
 relative to the rotating ground) the geometry repeats, so the day average of the product
-of the two uplink rates (tau = 0) equals its average over P, and the fraction of a pass
+of the two uplink rates (tau = 0, each counted while above R_c) equals its average over P, and the fraction of a pass
 both are connected is the fraction of P with both rates above R_c. On a spherical Earth
 that fraction is max(0, 2 theta_c - d / R) / (2 pi), linear in d (theta_c: the shadow
 radius, :func:`qcsnet.studies.shadow.shadow_radius_rad`), which the tests check.
@@ -41,8 +41,9 @@ def dual_link(distances_km=tuple(range(500, 5001, 250)), altitudes_km=(400.0, 50
     Returns
     -------
     xarray.Dataset
-        On (altitude_km, distance_km): ``rate_product_hz2`` (mean of Q1 Q2 [1/s^2]),
-        ``both_connected_fraction`` (of a pass, tau = 0) and ``mean_uplink_hz`` of one
+        On (altitude_km, distance_km): ``rate_product_hz2`` (mean of Q1 Q2 [1/s^2], each
+        rate counted only while above R_c: a link below the cut-off exchanges no usable ebits),
+        ``both_connected_fraction`` (of a pass, tau = 0) and ``mean_uplink_hz`` (above R_c) of one
         station; ``critical_distance_km`` per altitude (largest d ever both connected).
     """
     import xarray as xr
@@ -84,6 +85,7 @@ def dual_link(distances_km=tuple(range(500, 5001, 250)), altitudes_km=(400.0, 50
         sat = eci_to_ecef(satellite_eci(EARTH_RADIUS_M + alt, 0.0, 0.0, 0.0, t), t)
         rng, sin_el = range_and_elevation(sat, ground)
         q = hardware.uplink_rate_hz(rng[:, 0, :], sin_el[:, 0, :])  # (T, 2 D)
+        q = np.where(q > rc_hz, q, 0.0)  # connected links only (the paper: no connection, no ebits)
         q1, q2 = q[:, : d.size], q[:, d.size:]
         prod[i] = np.mean(q1 * q2, axis=0)
         both[i] = np.mean((q1 > rc_hz) & (q2 > rc_hz), axis=0)
