@@ -57,3 +57,20 @@ def test_chunking_does_not_change_traces(monkeypatch):
     b = tr.connection_rates(c, st_, LinkHardware(), t)
     assert a["uplink_hz"].shape == (10, 3, t.size)
     assert np.array_equal(a["uplink_hz"], b["uplink_hz"])
+
+
+def test_connection_traces_are_sized_before_allocating(monkeypatch):
+    """Traces above the memory budget are refused with the estimate, before any array exists."""
+    from qcsnet.budget import MemoryBudgetError, set_max_memory
+    from qcsnet.network.traces import connection_memory_bytes
+
+    c = Constellation.walker(550e3, 53, 1000, 10, 1)
+    stations = [get_station(s) for s in ("NYC", "LA", "SEA", "ATL")]
+    t = np.arange(10.0)
+    assert connection_memory_bytes(1000, 4, 10) > 1000 * 4 * 10 * 4 * 2  # two float32 traces and the chunk
+    set_max_memory("1MiB")
+    try:
+        with pytest.raises(MemoryBudgetError, match=r"1,000 satellites x 4 stations x 10 time steps.*1 MiB"):
+            connection_rates(c, stations, LinkHardware(), t)
+    finally:
+        set_max_memory(None)
