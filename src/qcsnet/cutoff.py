@@ -49,6 +49,9 @@ class CutoffResult:
         return asdict(self)
 
 
+MAX_PRECISION_NS = 1000.0  # beyond ~1 us any estimate inside the +-1.1 us prior window succeeds
+
+
 def find_threshold(settings: AcquisitionSettings, success=NETWORK_SUCCESS, precision_ns=NETWORK_PRECISION_NS,
                    method="fft-emulated", trials=100, seed=0, lo_db=LOSS_SEARCH_DB[0], hi_db=LOSS_SEARCH_DB[1],
                    tol_db=LOSS_TOLERANCE_DB, progress=False, **options) -> CutoffResult:
@@ -59,8 +62,9 @@ def find_threshold(settings: AcquisitionSettings, success=NETWORK_SUCCESS, preci
     """
     if not 0 < success <= 1:
         raise InputError(f"success = {success!r} is outside the allowed range (0, 1]")
-    if not precision_ns > 0:
-        raise InputError(f"precision_ns = {precision_ns!r} is not allowed; it must be > 0")
+    if not (isinstance(precision_ns, (int, float)) and 0 < precision_ns <= MAX_PRECISION_NS):
+        raise InputError(f"precision_ns = {precision_ns!r} is not allowed; it must be in (0, {MAX_PRECISION_NS:g}] ns "
+                         "(beyond, any estimate in the +-1.1 us prior window succeeds)")
 
     def ok(loss):
         row = static_row(replace(settings, link_loss_db=loss), trials=trials, method=method, seed=seed,

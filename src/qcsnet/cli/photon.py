@@ -16,7 +16,7 @@ from typing import Optional
 import typer
 
 from qcsnet.cli.app import app, echo_json, parse_floats
-from qcsnet.cutoff import NETWORK_PRECISION_NS, NETWORK_SUCCESS
+from qcsnet.cutoff import MAX_PRECISION_NS, NETWORK_PRECISION_NS, NETWORK_SUCCESS
 from qcsnet.errors import InputError
 from qcsnet.photon.acquisition import AcquisitionSettings
 from qcsnet.photon.estimators import ROUND_TRIP_TOL_PS
@@ -27,7 +27,6 @@ def _default(name):
 
 
 MAX_TRIALS = 1_000_000  # Monte Carlo trials per row (each takes tens of ms)
-MAX_PRECISION_NS = 1000.0  # beyond ~1 us any estimate inside the +-1.1 us prior window succeeds
 MAX_ROUND_TRIP_PS = 2e13  # twice the longest one-way delay AcquisitionSettings allows (10 s)
 MAX_SHIFT_BINS = 10_000  # histogram bins the joint two-way search may shift by (--round-trip-tol-ps)
 

@@ -30,7 +30,13 @@ import numpy as np
 from scipy import stats
 
 from qcsnet.photon.acquisition import lag_sigma_ps
-from qcsnet.photon.correlation import DEFAULT_LAG_WINDOW_PS, circular_correlation, pair_lags, wrap_lag_bins
+from qcsnet.photon.correlation import (
+    DEFAULT_LAG_WINDOW_PS,
+    check_lag_search,
+    circular_correlation,
+    pair_lags,
+    wrap_lag_bins,
+)
 from qcsnet.photon.results import LagEstimate, OffsetEstimate, check_streams
 
 ROUND_TRIP_TOL_PS = 1000.0  # default round-trip prior of the joint search: +-1 ns (orbit determination)
@@ -174,9 +180,25 @@ def _lag_result(w, est, y, sel, sigma, res, gate, z, ok, fit_drift):
     resid = w.lags_ps[sel] - y * w.time_ps[sel] - est
     spread = float(np.std(resid)) if n_gate > 1 else sigma
     lag_std = max(spread, 0.3 * res) / math.sqrt(max(n_sig, 1.0))
+    tt = w.time_ps[sel].astype(float)
+    if fit_drift and n_gate > 2 and np.ptp(tt) > 0:
+        # the intercept at t = 0 of a fitted line: var = s^2/n (1 + n tbar^2 / sum (t - tbar)^2)
+        # (4x the variance of the mean for times spread evenly over the acquisition)
+        lag_std *= math.sqrt(1.0 + n_gate * tt.mean() ** 2 / float(np.sum((tt - tt.mean()) ** 2)))
     snr = (n_gate - mu) / math.sqrt(max(mu, 1e-12))
     return LagEstimate(est if ok else float("nan"), ok, snr, z, lag_std if ok else float("nan"),
                        y if fit_drift else 0.0, n_sig, extra={} if ok else {"reason": "no significant peak"})
+
+
+def _check_search(lag_window_ps, resolution_ps, jitter_fwhm_ps, max_drift, max_window_pairs, *pairs):
+    """Bounds and memory of the search before anything is allocated (Python callers too)."""
+    lo, hi = (float(v) for v in lag_window_ps)
+    duration = max((float(max(a[-1], b[-1]) - min(a[0], b[0])) for a, b in pairs if a.size and b.size),
+                   default=0.0)
+    n_local = max((a.size for a, _ in pairs), default=0)
+    n_remote = max((b.size for _, b in pairs), default=0)
+    check_lag_search(max(0.5 * (hi - lo), 1.0), resolution_ps, jitter_fwhm_ps, max_drift, duration, n_local,
+                     n_remote, max_window_pairs)
 
 
 def matched_filter(local_ps, remote_ps, *, resolution_ps=50, lag_window_ps=DEFAULT_LAG_WINDOW_PS,
@@ -197,6 +219,8 @@ def matched_filter(local_ps, remote_ps, *, resolution_ps=50, lag_window_ps=DEFAU
         Check that the streams are sorted (False for streams sorted by construction).
     """
     check_streams(local_ps, remote_ps, sorted_check)
+    _check_search(lag_window_ps, resolution_ps, jitter_fwhm_ps, max_drift, max_window_pairs,
+                  (np.asarray(local_ps), np.asarray(remote_ps)))
     res = float(resolution_ps)
     w = window_lags(local_ps, remote_ps, lag_window_ps, acquisition_s, max_window_pairs)
     if w.lags_ps.size == 0:
@@ -225,6 +249,8 @@ def matched_filter_two_way(alice_local, alice_remote, bob_local, bob_remote, *, 
     """
     check_streams(alice_local, bob_remote, sorted_check)
     check_streams(bob_local, alice_remote, sorted_check)
+    _check_search(lag_window_ps, resolution_ps, jitter_fwhm_ps, max_drift, max_window_pairs,
+                  (np.asarray(alice_local), np.asarray(bob_remote)), (np.asarray(bob_local), np.asarray(alice_remote)))
     res = float(resolution_ps)
     sigma = lag_sigma_ps(jitter_fwhm_ps, res)
     gate = gate_half_width_ps(sigma, res)
