@@ -105,8 +105,25 @@ def _number_list(values, what, rule, ok):
     return values
 
 
+def _plain(v):
+    """NumPy scalars as the Python numbers they hold (strict mode takes np.float64 but not np.int64),
+    inside lists and tables too; everything else unchanged."""
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if type(v).__module__ == "numpy" and getattr(v, "ndim", None) == 0:
+        return v.item()
+    return v
+
+
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", validate_assignment=True, strict=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _numpy_scalars(cls, data):
+        return _plain(data) if isinstance(data, dict) else data
 
 
 class _CoreTable(_Model):
