@@ -24,7 +24,8 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=N
 
 
 @app.callback()
-def _root(debug: bool = typer.Option(False, "--debug", help="Show the traceback of an internal error."),
+def _root(ctx: typer.Context,
+          debug: bool = typer.Option(False, "--debug", help="Show the traceback of an internal error."),
           max_memory: Optional[str] = typer.Option(
               None, "--max-memory", help="Memory budget, e.g. 4GiB, 500MB or 50% of the available memory "
               "(default: QCSNET_MAX_MEMORY, else 50% of the available memory); larger runs are refused.")):
@@ -32,8 +33,10 @@ def _root(debug: bool = typer.Option(False, "--debug", help="Show the traceback 
     if debug or os.environ.get("QCSNET_DEBUG", "") not in ("", "0"):
         STATE["debug"] = True
     set_max_memory(max_memory)
-    if not STATE["debug"]:
+    if not STATE["debug"]:  # for this command only: restored when it ends
+        previous = warnings.showwarning
         warnings.showwarning = one_line_warning
+        ctx.call_on_close(lambda: setattr(warnings, "showwarning", previous))
 
 
 def one_line_warning(message, category, filename, lineno, file=None, line=None):
