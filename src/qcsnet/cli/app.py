@@ -44,25 +44,6 @@ def one_line_warning(message, category, filename, lineno, file=None, line=None):
     typer.echo(f"qcsnet: warning: {' '.join(str(message).split())}", err=True)
 
 
-def check_number(field: str, value, low=None, high=None, low_open=False, unit="", integer=False):
-    """A CLI number within its documented range, or a one-line InputError naming the field,
-    the value and the range (``low_open``: the low end excluded)."""
-    ok = value is not None and not isinstance(value, bool) and math.isfinite(value)
-    if ok and integer:
-        ok = float(value).is_integer()
-    if ok and low is not None:
-        ok = value > low if low_open else value >= low
-    if ok and high is not None:
-        ok = value <= high
-    if not ok:
-        lo = "-inf" if low is None else f"{low:g}"
-        hi = "inf" if high is None else f"{high:g}"
-        kind = "an integer" if integer else "a finite number"
-        raise InputError(f"{field} = {value!r} is not allowed; it must be {kind} in {'(' if low_open else '['}{lo}, "
-                         f"{hi}]{' ' + unit if unit else ''}")
-    return value
-
-
 MAX_LIST = 1000  # values of one comma-separated option
 
 
