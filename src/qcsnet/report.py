@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from qcsnet import validation as v
-from qcsnet.output.files import atomic_write_text, ensure_dir, write_netcdf
+from qcsnet.output.files import atomic_write_text, output_set, write_netcdf
 from qcsnet.output.plots import save_plot
 
 
@@ -28,9 +28,14 @@ class Check:
 
     name: str
     value: float
-    limit: float
+    limit: float | None  # None: the tolerance is all in ``unit`` (e.g. "+- 4")
     unit: str
     passed: bool
+
+    @property
+    def tolerance(self) -> str:
+        """The tolerance as text: ``"2.5 dB"``, or the unit alone when it holds the bound."""
+        return f"{self.limit:g} {self.unit}".strip() if self.limit is not None else self.unit
 
 
 def _fmt(v, digits=1):
@@ -73,6 +78,22 @@ def network_section(folder: Path):
     body = (f"<p>Default scenario (2 orbits tilted ±50°, 5 satellites each, 500 km, 3 days at 10 s). "
             f"{len(cmp.loss_errors_db)} loss cells compared.</p>" + _table(head, rows))
     return "Network level: contiguous-US figures of merit (paper Table II)", body, checks
+
+
+def calibration_section(folder: Path):
+    """Every published criterion of the calibration (:mod:`qcsnet.calibration`), ours vs the paper."""
+    from qcsnet.calibration import checks as calibration_checks
+    from qcsnet.calibration import evaluate
+
+    result = calibration_checks(evaluate())
+    rows = [[c.name, f"{c.ours:.3g}", c.paper, c.tolerance, "yes" if c.ok else "no"] for c in result]
+    checks = [Check(f"calibration: {c.name}", float(c.ours), None, c.tolerance, c.ok) for c in result]
+    body = ("<p>The default hardware reading (radius apertures, fill 0.8, eta_zen 0.5, no mask above the "
+            "horizon, losses as the dB of the mean rate) scored on every statement of the paper at once "
+            "(<code>tools/calibrate.py</code> scans the alternatives; docs/design.md, Calibration).</p>"
+            + _table(["criterion", "ours", "paper", "tolerance", "met"], rows,
+                     ["" if c.ok else "miss" for c in result]))
+    return "Calibration: every published criterion", body, checks
 
 
 def static_section(folder: Path, trials=100):
@@ -211,12 +232,16 @@ def beyond_section(folder: Path):
     return "Beyond the paper: clocks, hold-over and the network's time error", "\n".join(parts), []
 
 
-SECTIONS = (network_section, static_section, estimator_section, studies_section, beyond_section)
+SECTIONS = (network_section, calibration_section, static_section, estimator_section, studies_section, beyond_section)
 
 
 def reproduce(out="reproduce", progress=True, sections=SECTIONS):
     """Regenerate everything into ``out``; write ``out/index.html``; return the checks."""
-    folder = ensure_dir(out)
+    with output_set(out, "reproduce") as folder:
+        return _reproduce(folder, progress, sections)
+
+
+def _reproduce(folder: Path, progress, sections):
     it = sections
     if progress:
         import sys
@@ -229,7 +254,8 @@ def reproduce(out="reproduce", progress=True, sections=SECTIONS):
         title, body, c = section(folder)
         blocks.append(f"<section><h2>{html.escape(title)}</h2>\n{body}</section>")
         checks.extend(c)
-    rows = [[c.name, f"{c.value:.3g}", f"{c.limit:g} {c.unit}", "pass" if c.passed else "FAIL"] for c in checks]
+    rows = [[c.name, f"{c.value:.3g}", c.tolerance,
+             "pass" if c.passed else "FAIL"] for c in checks]
     summary = _table(["check", "ours", "tolerance", ""], rows, ["" if c.passed else "miss" for c in checks])
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>qcsnet: reproduced results</title>

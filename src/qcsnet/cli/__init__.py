@@ -36,6 +36,8 @@ def main(argv=None) -> int:
     try:
         rv = app(args=args, prog_name="qcsnet", standalone_mode=False)
         if isinstance(rv, int) and not isinstance(rv, bool):
+            if rv == 130:  # click turns Ctrl-C inside a command into a bare exit 130
+                typer.echo("qcsnet: interrupted; finished results are saved", err=True)
             return rv  # a command's typer.Exit(code), returned by click without standalone mode
     except InputError as exc:
         typer.echo(f"qcsnet: error: {exc}", err=True)

@@ -162,7 +162,7 @@ def reproduce(
         echo_json([{"name": c.name, "value": c.value, "limit": c.limit, "passed": c.passed} for c in checks])
     else:
         for c in checks:
-            typer.echo(f"{'pass' if c.passed else 'FAIL'}  {c.name}: {c.value:.3g} (tolerance {c.limit:g} {c.unit})")
+            typer.echo(f"{'pass' if c.passed else 'FAIL'}  {c.name}: {c.value:.3g} (tolerance {c.tolerance})")
         typer.echo(f"wrote {Path(out) / 'index.html'}")
     if not all(c.passed for c in checks):
         raise typer.Exit(1)

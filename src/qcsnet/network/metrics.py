@@ -147,8 +147,13 @@ def figures_arrays(figures):
     values = [f.name for f in fields(PairFigures) if f.name not in DESIGN_COLUMNS]
     data = {c: np.full(shape, np.nan) for c in values}
     index = {c: {v: i for i, v in enumerate(axes[c])} for c in DESIGN_COLUMNS}
+    seen = set()
     for r in rows:
         at = tuple(index[c][getattr(r, c)] for c in DESIGN_COLUMNS)
+        if at in seen:
+            raise InputError(f"figures: two rows for pair {r.pair!r} at altitude {r.altitude_km:g} km, R_c "
+                             f"{r.rc_ebits_s:g}, tau {r.tau_s:g} s; station names must give distinct pair names")
+        seen.add(at)
         for c in values:
             v = getattr(r, c)
             data[c][at] = np.nan if v is None else v
