@@ -15,10 +15,9 @@ import numpy as np
 import pytest
 
 from qcsnet.network.runner import run_network
-from qcsnet.photon import AcquisitionSettings
 from qcsnet.photon.montecarlo import static_row
 from qcsnet.scenario import NetworkScenario
-from qcsnet.validation import STATIC_TABLE, compare_network_table, reference_table
+from qcsnet.validation import STATIC_TABLE, compare_network_table, reference_table, static_settings
 
 
 @pytest.fixture(scope="module")
@@ -64,18 +63,42 @@ def test_longest_gap(comparison):
     assert np.mean(np.abs(err)) <= 4.5
 
 
-KNOWN_MISSES = {("100", "34"), ("100", "42"), ("0", "44"), ("0", "46")}
+KNOWN_MISSES = {("100", "41"), ("100", "42")}  # success is steep in SNR there (docs/design.md)
+STATIC_ROWS = reference_table(STATIC_TABLE)
 
 
-@pytest.mark.parametrize("ref", reference_table(STATIC_TABLE),
-                         ids=lambda r: f"{r['jitter_fwhm_ps']}ps-{r['link_loss_db']}dB")
-def test_fft_emulated_reproduces_paper_static_tables(ref):
+def _row_id(r):
+    return f"{r['jitter_fwhm_ps']}ps-{r['link_loss_db']}dB"
+
+
+@pytest.fixture(scope="module")
+def static_rows():
+    """Our row for each of the paper's (fft-emulated, 100 trials, offsets per trial, seed 1)."""
+    return {_row_id(ref): static_row(static_settings(ref), trials=100, method="fft-emulated", seed=1,
+                                     offset_per="trial") for ref in STATIC_ROWS}
+
+
+@pytest.mark.parametrize("ref", [
+    pytest.param(r, marks=pytest.mark.xfail(strict=True, reason="SNR 5% low where success is steep in it"))
+    if (r["jitter_fwhm_ps"], r["link_loss_db"]) in KNOWN_MISSES else r for r in STATIC_ROWS], ids=_row_id)
+def test_fft_emulated_reproduces_paper_static_tables(ref, static_rows):
     """Aim: success within 10 points and SNR within 20% of the paper on every row."""
-    key = (ref["jitter_fwhm_ps"], ref["link_loss_db"])
-    if key in KNOWN_MISSES:
-        pytest.xfail("known discrepancy, see docs/design.md (peak width vs the paper's SNR)")
-    s = AcquisitionSettings(link_loss_db=float(ref["link_loss_db"]), jitter_fwhm_ps=float(ref["jitter_fwhm_ps"]))
-    r = static_row(s, trials=100, method="fft-emulated", seed=1, offset_per="trial")
+    r = static_rows[_row_id(ref)]
     assert r.mean_ebit_rate == pytest.approx(float(ref["mean_ebit_rate"]), rel=0.01)
     assert abs(r.success_pct - float(ref["success_pct"])) <= 12  # 10-point aim + 100-trial noise
     assert r.snr_mean == pytest.approx(float(ref["snr_mean"]), rel=0.2)
+
+
+def test_static_snr_fits_both_tables(static_rows):
+    """The fitted statistic: SNR within 12% on all 14 rows, misses included (100 trials: ~2% noise)."""
+    ratios = [static_rows[_row_id(ref)].snr_mean / float(ref["snr_mean"]) for ref in STATIC_ROWS]
+    assert max(abs(x - 1) for x in ratios) <= 0.12
+    assert abs(np.median(ratios) - 1) <= 0.03
+
+
+def test_paper_conventions_matter():
+    """Taken literally, the stated 100 ps jitter makes the 34 dB peak ~25% too high."""
+    ref = next(r for r in STATIC_ROWS if (r["jitter_fwhm_ps"], r["link_loss_db"]) == ("100", "34"))
+    literal = static_row(static_settings(ref, paper_conventions=False), trials=30, method="fft-emulated", seed=1,
+                         offset_per="trial")
+    assert literal.snr_mean / float(ref["snr_mean"]) > 1.15

@@ -126,12 +126,43 @@ class StaticComparison:
                 and abs(self.snr_ratio - 1) <= STATIC_SNR_AIM)
 
 
-def static_settings(reference_row: dict):
-    """The acquisition of one row of the paper's static tables (its loss and jitter)."""
+# How the paper's stated static parameters enter its simulation (docs/design.md, "The static
+# tables at both jitters"; found by fitting the SNR column of both tables, not the success):
+# - jitter: the stated "FWHM" acts as sqrt(2) x a Gaussian FWHM per detection: the width w of
+#   exp(-t^2 / w^2) used as a standard deviation (w = FWHM / (2 sqrt(ln 2))), or, the same
+#   number, a detector and a time tagger each of that FWHM;
+# - dark counts: the stated rate passes through the detector efficiency (1000 Hz -> 500 Hz
+#   detected), as if dark counts were photons.
+PAPER_JITTER_FWHM_SCALE = math.sqrt(2.0)
+PAPER_DARK_COUNTS_THROUGH_EFFICIENCY = True
+
+
+def static_settings(reference_row: dict, paper_conventions: bool = True):
+    """The acquisition of one row of the paper's static tables (its loss and jitter).
+
+    With ``paper_conventions`` the stated jitter and dark counts are converted to the
+    physical values the paper's simulation used (:data:`PAPER_JITTER_FWHM_SCALE`,
+    :data:`PAPER_DARK_COUNTS_THROUGH_EFFICIENCY`); without, they are taken literally.
+    """
     from qcsnet.photon.acquisition import AcquisitionSettings
 
-    return AcquisitionSettings(link_loss_db=float(reference_row["link_loss_db"]),
-                               jitter_fwhm_ps=float(reference_row["jitter_fwhm_ps"]))
+    jitter = float(reference_row["jitter_fwhm_ps"])
+    stated = AcquisitionSettings(link_loss_db=float(reference_row["link_loss_db"]), jitter_fwhm_ps=jitter,
+                                 resolution_ps=int(float(reference_row.get("resolution_ps", 50))),
+                                 acquisition_s=float(reference_row.get("acquisition_ms", 250)) / 1e3)
+    return with_paper_conventions(stated) if paper_conventions else stated
+
+
+def with_paper_conventions(settings):
+    """Settings stated as the paper states them -> the physical ones its simulation used.
+
+    The jitter FWHM is scaled by :data:`PAPER_JITTER_FWHM_SCALE` and the dark-count rate
+    by the detector efficiency (:data:`PAPER_DARK_COUNTS_THROUGH_EFFICIENCY`).
+    """
+    from dataclasses import replace
+
+    dark = settings.dark_hz * (settings.efficiency if PAPER_DARK_COUNTS_THROUGH_EFFICIENCY else 1.0)
+    return replace(settings, jitter_fwhm_ps=settings.jitter_fwhm_ps * PAPER_JITTER_FWHM_SCALE, dark_hz=dark)
 
 
 def compare_static_row(reference_row: dict, row) -> StaticComparison:

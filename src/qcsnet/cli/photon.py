@@ -115,6 +115,9 @@ def static(
     seed: int = typer.Option(0, help="Seed of the SeedSequence all trials spawn from."),
     offset_per: str = typer.Option("row", help="row (paper: one true offset per row) | trial."),
     round_trip_tol_ps: str = RT_TOL, as_json: bool = typer.Option(False, "--json"),
+    paper_conventions: bool = typer.Option(
+        False, "--paper-conventions", help="Read --jitter-ps and --dark-hz as the paper states them: jitter x "
+        "sqrt(2), dark counts through the detector efficiency (what reproduces its static tables)."),
 ):
     """Monte Carlo of two-way acquisitions: one row per loss (the paper's static tables)."""
     from qcsnet.photon.estimators import get_estimator
@@ -132,6 +135,10 @@ def static(
     for loss in losses:
         s = acquisition(jitter_ps, resolution_ps, acquisition_ms, dark_hz, efficiency, source_rate_hz, drift,
                         link_loss_db=loss, relative_drift=relative_drift)
+        if paper_conventions:
+            from qcsnet.validation import with_paper_conventions
+
+            s = with_paper_conventions(s)
         rows.append(static_row(s, trials=trials, method=estimator, seed=seed, offset_per=offset_per,
                                progress=trials * len(losses) >= 50, **options))
     if as_json:
