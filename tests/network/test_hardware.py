@@ -4,6 +4,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from qcsnet.errors import InputError
 from qcsnet.network.hardware import LinkHardware
 from qcsnet.network.link import atmospheric_transmittance, diffraction_transmittance, loss_db
 
@@ -55,3 +56,12 @@ def test_bad_hardware_messages():
         LinkHardware(satellite_detector_efficiency=1.5)
     with pytest.raises(ValueError, match="aperture_reading = 'waist'; allowed are radius, diameter"):
         LinkHardware(aperture_reading="waist")
+
+
+@pytest.mark.parametrize("field, value", [("source_rate_hz", 1e300), ("source_rate_hz", float("nan")),
+                                          ("wavelength_m", 1.0), ("wavelength_m", 1e-9),
+                                          ("satellite_aperture_m", True), ("ground_aperture_m", 0.0),
+                                          ("ground_aperture_m", 1e3)])
+def test_physical_ceilings_name_the_field(field, value):
+    with pytest.raises(InputError, match=f"^{field} = "):
+        LinkHardware(**{field: value})

@@ -29,6 +29,9 @@ from qcsnet.network.link import atmospheric_transmittance, diffraction_transmitt
 
 APERTURE_READINGS = ("radius", "diameter")
 PAPER_WAVELENGTH_NM = 810.0  # the paper's source wavelength (Sec. IV A 1)
+WAVELENGTH_RANGE_M = (100e-9, 100e-6)  # UV to far infrared
+MAX_SOURCE_RATE_HZ = 1e12  # pairs/s; the brightest SPDC sources give ~1e9-1e10
+MAX_APERTURE_M = 100.0  # larger than any telescope built
 
 
 @dataclass(frozen=True)
@@ -73,11 +76,16 @@ class LinkHardware:
     aperture_reading: str = "radius"
 
     def __post_init__(self):
-        positive = ("wavelength_m", "source_rate_hz", "satellite_aperture_m", "ground_aperture_m")
-        for name in positive:
+        lo_wl, hi_wl = WAVELENGTH_RANGE_M
+        ranges = {"wavelength_m": (lo_wl, hi_wl, f"in [{lo_wl:g}, {hi_wl:g}] m"),
+                  "source_rate_hz": (0.0, MAX_SOURCE_RATE_HZ, f"in (0, {MAX_SOURCE_RATE_HZ:g}] pairs/s"),
+                  "satellite_aperture_m": (0.0, MAX_APERTURE_M, f"in (0, {MAX_APERTURE_M:g}] m"),
+                  "ground_aperture_m": (0.0, MAX_APERTURE_M, f"in (0, {MAX_APERTURE_M:g}] m")}
+        for name, (lo, hi, allowed) in ranges.items():
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise InputError(f"{name} = {v!r} is not allowed; it must be a number > 0")
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and lo < v <= hi
+                                           or (name == "wavelength_m" and v == lo)):
+                raise InputError(f"{name} = {v!r} is not allowed; it must be a number {allowed}")
         unit = ("satellite_fill_factor", "ground_fill_factor", "zenith_transmittance",
                 "satellite_detector_efficiency", "ground_detector_efficiency")
         for name in unit:

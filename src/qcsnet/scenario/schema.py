@@ -59,7 +59,14 @@ from qcsnet.network.constellation import (
     OrbitalPlane,
     alternating_tilts,
 )
-from qcsnet.network.hardware import APERTURE_READINGS, PAPER_WAVELENGTH_NM, LinkHardware
+from qcsnet.network.hardware import (
+    APERTURE_READINGS,
+    MAX_APERTURE_M,
+    MAX_SOURCE_RATE_HZ,
+    PAPER_WAVELENGTH_NM,
+    WAVELENGTH_RANGE_M,
+    LinkHardware,
+)
 from qcsnet.network.metrics import DEFAULT_LOSS_AVERAGE, LOSS_AVERAGES
 from qcsnet.network.stations import GroundStation, parse_station
 from qcsnet.photon.acquisition import REALISTIC_JITTER_FWHM_PS, AcquisitionSettings
@@ -146,11 +153,13 @@ class HardwareConfig(_CoreTable):
     """Link hardware: the fields of :class:`~qcsnet.network.hardware.LinkHardware` (the
     wavelength in nm)."""
 
-    wavelength_nm: float = Field(PAPER_WAVELENGTH_NM, ge=100.0, le=100_000.0, allow_inf_nan=False)  # UV to far IR
-    source_rate_hz: float = Field(_default(LinkHardware, "source_rate_hz"), le=1e12, allow_inf_nan=False)
-    satellite_aperture_m: float = Field(_default(LinkHardware, "satellite_aperture_m"), le=100.0,
+    wavelength_nm: float = Field(PAPER_WAVELENGTH_NM, ge=WAVELENGTH_RANGE_M[0] * 1e9, le=WAVELENGTH_RANGE_M[1] * 1e9,
+                                 allow_inf_nan=False)
+    source_rate_hz: float = Field(_default(LinkHardware, "source_rate_hz"), le=MAX_SOURCE_RATE_HZ, allow_inf_nan=False)
+    satellite_aperture_m: float = Field(_default(LinkHardware, "satellite_aperture_m"), le=MAX_APERTURE_M,
                                         allow_inf_nan=False)
-    ground_aperture_m: float = Field(_default(LinkHardware, "ground_aperture_m"), le=100.0, allow_inf_nan=False)
+    ground_aperture_m: float = Field(_default(LinkHardware, "ground_aperture_m"), le=MAX_APERTURE_M,
+                                     allow_inf_nan=False)
     satellite_fill_factor: float = _default(LinkHardware, "satellite_fill_factor")
     ground_fill_factor: float = _default(LinkHardware, "ground_fill_factor")
     zenith_transmittance: float = _default(LinkHardware, "zenith_transmittance")
