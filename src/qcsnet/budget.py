@@ -107,5 +107,5 @@ def check_allocation(what: str, nbytes: float, hint: str = "") -> None:
         size = "an unbounded amount" if nbytes != nbytes or nbytes == float("inf") else \
             f"an estimated {format_bytes(nbytes)}"
         tail = f"; {hint}" if hint else ""
-        raise MemoryBudgetError(f"{what} needs {size}, above the memory budget of {format_bytes(budget)} "
+        raise MemoryBudgetError(f"{what} would need {size}, above the memory budget of {format_bytes(budget)} "
                                 f"(raise it with --max-memory or {ENV_VAR}){tail}")
