@@ -1,10 +1,12 @@
 """Benchmark of pass-level time transfer (``qcsnet pass``).
 
-A full 500 km pass straight over New York (a 53 deg circular orbit through the zenith, the
-paper's hardware, CSAC on board, maser on the ground) simulated photon by photon at 250 ms
-windows with ``orbit`` compensation (goal: <= 60 s on 2 cores). The baseline, in the same
-process, is the static Monte Carlo of the same hardware at the pass's mean loss: its
-trials per second against the pass's windows per second. Last line: one JSON object.
+A full 500 km pass straight over New York (a 53 deg circular orbit through the zenith),
+simulated photon by photon at 250 ms windows with ``orbit`` compensation (goal: <= 60 s on
+2 cores): the paper's hardware above a 10 deg mask (the workload this benchmark has always
+had, 1842 windows; the calibrated default, down to the rate cut-off, gives 2053), CSAC on
+board, maser on the ground. The baseline, in the same process, is the static Monte Carlo
+of the same hardware at the pass's mean loss: its trials per second against the pass's
+windows per second. Last line: one JSON object.
 """
 
 import json
@@ -25,7 +27,8 @@ from qcsnet.timing.pass_level import PassLink, PassSettings, find_pass, simulate
 nyc = get_station("NYC")
 raan, u0 = _orbit_through(nyc.lat_deg, nyc.lon_deg, 53.0)
 link = PassLink(CircularOrbit(6_371e3 + 500e3, math.radians(53.0), raan, u0),
-                RotatingStation(tuple(station_ecef(nyc.lat_deg, nyc.lon_deg).ravel())), LinkHardware())
+                RotatingStation(tuple(station_ecef(nyc.lat_deg, nyc.lon_deg).ravel())),
+                LinkHardware(elevation_mask_deg=10.0))  # the benchmark's fixed workload (1842 windows)
 aos, los = find_pass(link, -900.0, 1800.0, 200.0)
 settings = PassSettings(AcquisitionSettings(jitter_fwhm_ps=100), "orbit", ground_clock=get_clock("hmaser"),
                         satellite_clock=get_clock("csac"))
