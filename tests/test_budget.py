@@ -31,7 +31,8 @@ def test_parse_size(text, nbytes):
     assert parse_size(text) == int(nbytes)
 
 
-@pytest.mark.parametrize("text", ["abc", "-1GiB", "4 GiB GiB", "", "0%", "150%", "1kb", "nan", "inf"])
+@pytest.mark.parametrize("text", ["abc", "-1GiB", "4 GiB GiB", "", "0%", "150%", "1kb", "nan", "inf", "1e400",
+                                  "1e400GiB"])
 def test_bad_sizes_are_one_line_input_errors(text):
     with pytest.raises(InputError) as exc:
         parse_size(text)

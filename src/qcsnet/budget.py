@@ -13,6 +13,7 @@ available memory).
 
 from __future__ import annotations
 
+import math
 import os
 import re
 
@@ -62,6 +63,8 @@ def parse_size(text: str, field: str = "max_memory") -> int:
         nbytes = value / 100 * available_bytes()
     else:
         nbytes = value * _UNITS[unit]
+    if not math.isfinite(nbytes):
+        raise InputError(f"{field} = {text!r} is not allowed; the budget must be finite")
     if nbytes < MIN_BUDGET_BYTES:
         raise InputError(f"{field} = {text!r} is not allowed; the budget must be at least 1MiB")
     return int(nbytes)

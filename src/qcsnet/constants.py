@@ -14,3 +14,7 @@ KHATRI_EARTH_ROTATION_RAD_S = 2.0 * math.pi / SOLAR_DAY_S  # the published code'
 WGS84_FLATTENING = 1.0 / 298.257223563  # WGS-84 ellipsoid flattening (NIMA TR8350.2)
 GMST_RATE_RAD_S = 2.0 * math.pi * 1.00273790935 / SOLAR_DAY_S  # dGMST/dUT1 (Aoki et al. 1982), TEME passes
 GEOID_POTENTIAL_M2_S2 = 62_636_856.0  # W0, IERS Conventions 2010 Table 1.1 (gravity + rotation on the geoid)
+
+# Input ceilings shared by several layers (each checked where the value is used)
+MAX_SOURCE_RATE_HZ = 1e10  # pairs/s: 1000x the paper's 1e7; no SPDC source or detector comes close
+MAX_SEED = 2**64 - 1  # seeds are NumPy SeedSequence entropy: unsigned 64-bit

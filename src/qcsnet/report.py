@@ -248,7 +248,7 @@ def _reproduce(folder: Path, progress, sections):
 
         from tqdm import tqdm
 
-        it = tqdm(sections, desc="reproduce", unit="section", file=sys.stderr)
+        it = tqdm(sections, desc="reproduce", unit="section", file=sys.stderr, disable=None)
     blocks, checks, t0 = [], [], time.perf_counter()
     for section in it:
         title, body, c = section(folder)

@@ -100,3 +100,14 @@ def test_json_has_no_nan(tmp_path, capsys):
     assert "NaN" not in out and "Infinity" not in out
     d = json.loads(out)
     assert d["ok"] is False and d["delay_ps"] is None and d["reason"]
+
+
+def test_csv_with_a_byte_order_mark_reads_as_without(tmp_path):
+    """Spreadsheet programs write a UTF-8 BOM before CSV text: it is not data."""
+    from qcsnet.photon.timestamp_files import read_timestamps
+
+    plain, bom = tmp_path / "plain.csv", tmp_path / "bom.csv"
+    plain.write_bytes(b"100,1\n200,2\n350,1\n")
+    bom.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())
+    for a, b in zip(read_timestamps(plain), read_timestamps(bom), strict=True):
+        np.testing.assert_array_equal(a, b)

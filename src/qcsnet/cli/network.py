@@ -10,6 +10,7 @@ from typing import Optional
 import typer
 
 from qcsnet.cli.app import app, echo_json, parse_auto, parse_floats, parse_rc
+from qcsnet.errors import InputError
 from qcsnet.network.metrics import FIGURE_COLUMNS
 from qcsnet.output.files import atomic_write_text, ensure_dir, rows_to_csv, write_netcdf
 from qcsnet.scenario import load_scenario, run_scenario, to_toml
@@ -96,6 +97,12 @@ def network(
     if rc_estimator is not None:
         overrides["acquisition"] = {"estimator": rc_estimator}
     cfg = load_scenario(scenario, overrides)
+    if rc_estimator is not None and cfg.rc != "auto":
+        raise InputError(f"rc_estimator = {rc_estimator!r} is not allowed with rc = {cfg.rc}; it chooses the estimator "
+                         "of --rc auto (give --rc auto, or leave --rc-estimator out)")
+    if satellite_clock is not None and cfg.tau_s != "auto":
+        raise InputError(f"satellite_clock = {satellite_clock!r} is not allowed with tau_s = {cfg.tau_s}; it sets "
+                         "the hold-over of --tau-s auto (give --tau-s auto, or leave --satellite-clock out)")
     if print_config:
         typer.echo(to_toml(cfg), nl=False)
         return

@@ -16,6 +16,7 @@ from typing import Optional
 import typer
 
 from qcsnet.cli.app import app, echo_json, parse_floats
+from qcsnet.constants import MAX_SEED
 from qcsnet.cutoff import MAX_PRECISION_NS, NETWORK_PRECISION_NS, NETWORK_SUCCESS
 from qcsnet.errors import InputError
 from qcsnet.photon.acquisition import AcquisitionSettings
@@ -125,11 +126,11 @@ def static(
 
     get_estimator(estimator)
     need_count("trials", trials, 1, MAX_TRIALS)
-    if seed < 0:
-        raise InputError(f"seed = {seed} is not allowed; it must be an integer >= 0")
+    if not 0 <= seed <= MAX_SEED:
+        raise InputError(f"seed = {seed} is not allowed; it must be an integer in [0, 2**64 - 1]")
     if offset_per not in ("row", "trial"):
         raise InputError(f"offset_per = {offset_per!r}; allowed are row, trial")
-    losses = parse_floats(loss_db, "loss_db")
+    losses = parse_floats(loss_db, "loss_db", distinct=True)
     options = _estimator_options(estimator, round_trip_tol_ps)
     rows = []
     for loss in losses:

@@ -10,6 +10,7 @@ from typing import Optional
 import typer
 
 from qcsnet.cli.app import app, echo_json
+from qcsnet.constants import MAX_SEED
 from qcsnet.errors import InputError
 from qcsnet.output.files import output_set, write_netcdf
 from qcsnet.output.plots import save_plot
@@ -18,7 +19,6 @@ PRECISION = typer.Option(1.0, "--precision-ns", help="Time-error budget [ns].")
 
 
 MIN_PRECISION_NS, MAX_PRECISION_NS = 1e-3, 1e6  # a time-error budget from 1 ps to 1 ms
-MAX_SEED = 2**64 - 1
 
 
 def _precision(precision_ns: float) -> float:

@@ -24,13 +24,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from qcsnet.constants import MAX_SOURCE_RATE_HZ
 from qcsnet.errors import InputError
 from qcsnet.network.link import atmospheric_transmittance, diffraction_transmittance
 
 APERTURE_READINGS = ("radius", "diameter")
 PAPER_WAVELENGTH_NM = 810.0  # the paper's source wavelength (Sec. IV A 1)
 WAVELENGTH_RANGE_M = (100e-9, 100e-6)  # UV to far infrared
-MAX_SOURCE_RATE_HZ = 1e12  # pairs/s; the brightest SPDC sources give ~1e9-1e10
 MAX_APERTURE_M = 100.0  # larger than any telescope built
 
 

@@ -26,6 +26,7 @@ from qcsnet.network.traces import (
 
 PAIR_BYTES_PER_SAMPLE = 40  # working memory of one pair's sync traces per satellite-time sample
 TABLE_BYTES_PER_SAMPLE = 64  # a kept trace as a table (CSV output) per satellite-station-time sample
+ROW_BYTES = 2_000  # one PairFigures row held, plus its JSON/CSV line when printed or written
 PROGRESS_ROWS = 20_000  # figure rows above which a progress bar is shown (on a terminal)
 
 
@@ -107,12 +108,12 @@ def run_network(constellations: dict, stations, hardware: LinkHardware, rc_hz=(2
     t = time_grid_s(duration_s, step_s)
     windows = {tau: hold_over_samples(tau, step_s) for tau in tau_s}
     n_sat, n_sta = max(c.n_satellites for c in constellations.values()), len(stations)
+    n_rows = len(constellations) * len(rc_hz) * len(tau_s) * n_sta * (n_sta - 1) // 2
     check_connection_memory(n_sat, n_sta, t.size, copies=len(constellations) if keep_traces else 1,
                             extra_bytes=float(n_sat) * t.size * (PAIR_BYTES_PER_SAMPLE
                                                                  + (TABLE_BYTES_PER_SAMPLE * n_sta if keep_traces
-                                                                    else 0)),
-                            what="the network run's connection traces")
-    n_rows = len(constellations) * len(rc_hz) * len(tau_s) * n_sta * (n_sta - 1) // 2
+                                                                    else 0)) + float(n_rows) * ROW_BYTES,
+                            what=f"the network run's connection traces and {n_rows:,} figure rows")
     if n_sta > LARGE_STATIONS:
         warn_large(f"{n_sta} stations make {n_sta * (n_sta - 1) // 2:,} pairs ({n_rows:,} figure rows): pairs grow "
                    "as the square of the stations, so this run may take a long time")

@@ -12,13 +12,12 @@ import math
 import numbers
 from dataclasses import dataclass
 
-from qcsnet.constants import SPEED_OF_LIGHT_M_S
+from qcsnet.constants import MAX_SOURCE_RATE_HZ, SPEED_OF_LIGHT_M_S
 from qcsnet.errors import InputError
 
 FWHM_PER_SIGMA = 2.0 * math.sqrt(2.0 * math.log(2.0))  # 2.3548, FWHM of a Gaussian in units of sigma
 REALISTIC_JITTER_FWHM_PS = 100.0  # the paper's "realistic value" of detector + tagger jitter (Sec. IV B)
 # Physical ceilings of the settings (the one-line error names the range):
-MAX_SOURCE_RATE_HZ = 1e10  # pairs/s: 1000x the paper's 1e7; no SPDC source or detector comes close
 MAX_DARK_HZ = 1e9  # counts/s per detector: a detector saturates (dead time ~ns) well below this
 MAX_ACQUISITION_S = 86_400.0  # one acquisition of at most a day (the paper's is 0.25 s)
 MAX_JITTER_PS = 1e9  # 1 ms FWHM

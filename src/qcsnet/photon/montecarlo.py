@@ -124,7 +124,7 @@ def static_row(settings: AcquisitionSettings, trials=100, method="fft-emulated",
         if progress:
             from tqdm import tqdm
 
-            results = tqdm(results, total=trials, desc=f"{settings.link_loss_db:g} dB", leave=False,
+            results = tqdm(results, total=trials, desc=f"{settings.link_loss_db:g} dB", leave=False, disable=None,
                            file=sys.stderr)
         results = list(results)
     errs = [e for e, _, _ in results]

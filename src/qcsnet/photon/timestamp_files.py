@@ -48,6 +48,7 @@ FORMATS = ("a0", "a1", "a2", "npy", "csv")
 TEXT_FORMATS = ("a0", "a2", "csv")
 CHUNK_BYTES = 1 << 22  # 4 MiB of a binary file read at a time
 TEXT_CHUNK_BYTES = 1 << 20  # 1 MiB of a text file (parsing needs ~10x that in temporaries)
+UTF8_BOM = b"\xef\xbb\xbf"  # the byte-order mark spreadsheet programs put before CSV text
 SNIFF_BYTES = 1 << 16  # content looked at to tell text from binary
 LEGACY_SAMPLE_EVENTS = 4096  # a1 events looked at to tell the word order
 DUMMY_BIT = 0x10  # readevents' dummy (rollover) event flag
@@ -119,6 +120,9 @@ def _sniff(p: Path) -> str:
         return "empty"
     if head.startswith(NPY_MAGIC):
         return "npy"
+    head = head[len(UTF8_BOM):] if head.startswith(UTF8_BOM) else head  # as spreadsheet programs write
+    if not head:
+        return "empty"
     return "text" if bool(_IS_TEXT[np.frombuffer(head, np.uint8)].all()) else "binary"
 
 
@@ -351,8 +355,12 @@ def _text_blocks(p: Path):
     A line longer than a chunk is passed on cut (its check then refuses it)."""
     line0 = 1
     carry = np.zeros(0, np.uint8)
+    first = True
     with open(p, "rb", buffering=0) as fh:
         for block in _chunks(fh, TEXT_CHUNK_BYTES):
+            if first and bytes(block[:len(UTF8_BOM)]) == UTF8_BOM:
+                block = block[len(UTF8_BOM):]  # a byte-order mark is not data
+            first = False
             if carry.size:
                 block = np.concatenate([carry, block])
             nl = np.flatnonzero(block[-TEXT_CHUNK_BYTES:] == 10)

@@ -48,7 +48,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from qcsnet.cutoff import NETWORK_PRECISION_NS, NETWORK_TRIALS
+from qcsnet.constants import MAX_SEED, MAX_SOURCE_RATE_HZ
+from qcsnet.cutoff import MAX_PRECISION_NS, NETWORK_PRECISION_NS, NETWORK_TRIALS
 from qcsnet.errors import InputError
 from qcsnet.network.constellation import (
     MAX_ALTITUDE_M,
@@ -62,7 +63,6 @@ from qcsnet.network.constellation import (
 from qcsnet.network.hardware import (
     APERTURE_READINGS,
     MAX_APERTURE_M,
-    MAX_SOURCE_RATE_HZ,
     PAPER_WAVELENGTH_NM,
     WAVELENGTH_RANGE_M,
     LinkHardware,
@@ -94,7 +94,6 @@ MAX_TAU_S = 1e8  # hold-over: about three years, the longest any clock model is 
 MAX_RC_EBITS_S = 1e12  # cut-off rate: above any pair source
 MAX_LIST = 100  # values of one list key (altitudes, taus, rates): each multiplies the run
 MAX_STATIONS = 10_000  # stations of one scenario (pairs grow as the square)
-MAX_SEED = 2**64 - 1
 
 
 def _number_list(values, what, rule, ok):
@@ -311,6 +310,10 @@ class NetworkScenario(_Model):
         for t in v:
             if not (math.isfinite(t) and -90 <= t <= 90):
                 raise ValueError(f"{t} is not allowed; tilts must be in [-90, 90] deg (0 = polar)")
+        repeated = sorted({t for t in v if v.count(t) > 1})
+        if repeated:
+            raise ValueError(f"{repeated} appear more than once; planes of one tilt share their RAAN and would "
+                             "coincide (give one tilt for all orbits to spread them in RAAN)")
         return v
 
     @model_validator(mode="after")
@@ -322,6 +325,14 @@ class NetworkScenario(_Model):
                 TLEOrbit.from_lines(*self.tle)
             except InputError as exc:
                 raise ValueError(f"tle: {exc}") from None
+        return self
+
+    @model_validator(mode="after")
+    def _rc_auto_precision(self):
+        if self.rc == "auto" and self.acquisition.precision_ns > MAX_PRECISION_NS:
+            raise ValueError(f"acquisition.precision_ns = {self.acquisition.precision_ns:g} is not allowed with "
+                             f'rc = "auto"; the cut-off search needs precision_ns <= {MAX_PRECISION_NS:g} ns '
+                             "(beyond, any estimate in the +-1.1 us prior window succeeds)")
         return self
 
     @model_validator(mode="after")
