@@ -194,6 +194,14 @@ CLI_CASES = [  # (args, substring the one line must hold)
     (["pass", "--seed", "99999999999999999999999"], "seed"),
     (["pass", "--station", "GOTHAM"], "station"),
     (["pass", "--station", ""], "station"),
+    # found by the independent review
+    (["network", "--tilt-deg", "10,10", "--orbits", "2"], "tilt_deg"),
+    (["network", "--rc-estimator", "fft"], "rc_estimator"),
+    (["network", "--satellite-clock", "csac"], "satellite_clock"),
+    (["--max-memory", "1e400", "network"], "max_memory"),
+    (["static", "--loss-db", "34,34", "--trials", "2"], "loss_db"),
+    (["static", "--loss-db", "34", "--trials", "2", "--seed", "18446744073709551616"], "seed"),
+    (["static", "--loss-db", "34", "--source-rate-hz", "5e10", "--trials", "2"], "source_rate_hz"),
 ]
 
 STATION = '[[stations]]\nname = {name}\nlat_deg = {lat}\nlon_deg = 10\n'
@@ -201,6 +209,9 @@ TWO = '[[stations]]\nname = "C"\nlat_deg = 1\nlon_deg = 1\n'
 PLANE = '[[planes]]\naltitude_km = {alt}\ninclination_deg = {inc}\nsatellites = {sats}\n'
 
 TOML_CASES = [  # (scenario file text, substring the one line must hold)
+    ('rc = "auto"\n[acquisition]\nprecision_ns = 5000\n', "precision_ns"),
+    ("[hardware]\nsource_rate_hz = 5e10\n", "source_rate_hz"),
+    ("tilt_deg = [50.0, 50.0]\n", "tilt_deg"),
     ("orbits = true\n", "orbits"),
     ('orbits = "2"\n', "orbits"),
     ("orbits = 2.5\n", "orbits"),

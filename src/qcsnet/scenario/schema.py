@@ -310,7 +310,8 @@ class NetworkScenario(_Model):
         for t in v:
             if not (math.isfinite(t) and -90 <= t <= 90):
                 raise ValueError(f"{t} is not allowed; tilts must be in [-90, 90] deg (0 = polar)")
-        repeated = sorted({t for t in v if v.count(t) > 1})
+        # 0 may repeat: the paper's +T/-T family at T = 0 is polar planes sharing one RAAN
+        repeated = sorted({t for t in v if t != 0 and v.count(t) > 1})
         if repeated:
             raise ValueError(f"{repeated} appear more than once; planes of one tilt share their RAAN and would "
                              "coincide (give one tilt for all orbits to spread them in RAAN)")
