@@ -124,19 +124,14 @@ def rc_effect(figures, low=200.0, high=500.0):
 
 def shadow_extent_deg(hardware, tau_s=0.0, altitude_km=SHADOW_ALTITUDE_KM, rc_hz=SHADOW_RC_HZ,
                       inclination_deg=SHADOW_INCLINATION_DEG):
-    """Angular diameter of the instantaneous shadow and length of the swept one [deg].
+    """Angular diameter of the instantaneous shadow and length of the swept one [deg], as
+    :func:`qcsnet.studies.shadow.shadow` gives them (over the contiguous US), without the map."""
+    from qcsnet.studies.shadow import shadow_size_rad
 
-    The same construction as :func:`qcsnet.studies.shadow.shadow` (a cap of radius
-    theta_c swept along the ground track for tau, over the contiguous US), without the map.
-    """
-    from qcsnet.studies.shadow import shadow_radius_rad, sub_satellite_track, track_angle_rad
-
-    theta_c = shadow_radius_rad(altitude_km * 1e3, hardware, rc_hz)
+    theta_c, track, _ = shadow_size_rad(altitude_km * 1e3, hardware, rc_hz, tau_s, inclination_deg, 38.0, -97.0)
     if theta_c == 0:
         return 0.0, 0.0
-    t = np.linspace(-tau_s / 2, tau_s / 2, max(2, int(math.ceil(tau_s / 5.0)) + 1))
-    lat, lon = sub_satellite_track(altitude_km * 1e3, inclination_deg, 38.0, -97.0, t)
-    return math.degrees(2 * theta_c), math.degrees(2 * theta_c + track_angle_rad(lat, lon))
+    return math.degrees(2 * theta_c), math.degrees(2 * theta_c + track)
 
 
 def shadow_is_rate_limited(hardware, altitude_km=SHADOW_ALTITUDE_KM, rc_hz=SHADOW_RC_HZ) -> bool:
@@ -287,8 +282,3 @@ def checks(e: Evidence) -> list[Check]:
     out.append(Check("meo_ratio", "MEO / LEO mean % connected", e.meo_percent_ratio, "much higher",
                      f">= {MEO_MIN_PERCENT_RATIO:g}", e.meo_percent_ratio >= MEO_MIN_PERCENT_RATIO))
     return out
-
-
-def arc_km(angle_deg: float) -> float:
-    """Great-circle distance of a central angle on the mean Earth [km]."""
-    return math.radians(angle_deg) * EARTH_RADIUS_M / 1e3

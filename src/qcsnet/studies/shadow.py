@@ -80,6 +80,19 @@ def track_angle_rad(lat_deg, lon_deg):
     return float(np.sum(central_angle_rad(lat_deg[:-1], lon_deg[:-1], lat_deg[1:], lon_deg[1:])))
 
 
+def shadow_size_rad(altitude_m, hardware: LinkHardware, rc_hz, tau_s, inclination_deg, lat_deg, lon_deg,
+                    step_s=5.0):
+    """Radius theta_c of the instantaneous shadow, and the swept shadow's along-track angle
+    in tau (centred on the pass over (lat, lon), relative to the rotating Earth) [rad].
+
+    The swept shadow's length is 2 theta_c plus that angle (0 when theta_c is 0).
+    """
+    n_t = max(2, int(math.ceil(tau_s / step_s)) + 1)
+    t_sweep = np.linspace(-tau_s / 2, tau_s / 2, n_t)
+    s_lat, s_lon = sub_satellite_track(altitude_m, inclination_deg, lat_deg, lon_deg, t_sweep)
+    return shadow_radius_rad(altitude_m, hardware, rc_hz), track_angle_rad(s_lat, s_lon), t_sweep
+
+
 def shadow(altitude_km=500.0, rc_hz=200.0, tau_s=0.0, hardware: LinkHardware | None = None,
            inclination_deg=40.0, lat_deg=38.0, lon_deg=-97.0, grid_deg=0.5, step_s=5.0):
     """The shadow of one satellite as an xarray Dataset on a lat/lon grid.
@@ -127,10 +140,8 @@ def shadow(altitude_km=500.0, rc_hz=200.0, tau_s=0.0, hardware: LinkHardware | N
     if n_t > SLOW_SWEEP_STEPS:
         warn_large(f"the swept shadow over tau_s = {tau_s:g} s takes {n_t:,} steps of {step_s:g} s, each over "
                    f"{cells:,} grid cells: this run may take a long time")
-    theta_c = shadow_radius_rad(alt, hardware, rc_hz)
-    t_sweep = np.linspace(-tau_s / 2, tau_s / 2, n_t)
-    s_lat, s_lon = sub_satellite_track(alt, inclination_deg, lat_deg, lon_deg, t_sweep)
-    swept_angle = track_angle_rad(s_lat, s_lon)
+    theta_c, swept_angle, t_sweep = shadow_size_rad(alt, hardware, rc_hz, tau_s, inclination_deg, lat_deg, lon_deg,
+                                                    step_s)
     period = orbital_period_s(alt)
     t_orbit = np.linspace(-period / 2, period / 2, 721)
     o_lat, o_lon = sub_satellite_track(alt, inclination_deg, lat_deg, lon_deg, t_orbit)
