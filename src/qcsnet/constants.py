@@ -18,3 +18,4 @@ GEOID_POTENTIAL_M2_S2 = 62_636_856.0  # W0, IERS Conventions 2010 Table 1.1 (gra
 # Input ceilings shared by several layers (each checked where the value is used)
 MAX_SOURCE_RATE_HZ = 1e10  # pairs/s: 1000x the paper's 1e7; no SPDC source or detector comes close
 MAX_SEED = 2**64 - 1  # seeds are NumPy SeedSequence entropy: unsigned 64-bit
+MAX_RC_EBITS_S = 1e12  # cut-off rate R_c: above any pair source (the ceiling of every rc input)

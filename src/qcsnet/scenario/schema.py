@@ -48,7 +48,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from qcsnet.constants import MAX_SEED, MAX_SOURCE_RATE_HZ
+from qcsnet.constants import MAX_RC_EBITS_S, MAX_SEED, MAX_SOURCE_RATE_HZ
 from qcsnet.cutoff import MAX_PRECISION_NS, NETWORK_PRECISION_NS, NETWORK_TRIALS
 from qcsnet.errors import InputError
 from qcsnet.network.constellation import (
@@ -91,7 +91,6 @@ MAX_ALTITUDE_KM = MAX_ALTITUDE_M / 1e3  # 100,000 km
 MAX_DAYS = 3660.0  # ten years of simulated span
 MIN_STEP_S, MAX_STEP_S = 1e-3, 86_400.0  # time step: 1 ms to 1 day
 MAX_TAU_S = 1e8  # hold-over: about three years, the longest any clock model is asked for
-MAX_RC_EBITS_S = 1e12  # cut-off rate: above any pair source
 MAX_LIST = 100  # values of one list key (altitudes, taus, rates): each multiplies the run
 MAX_STATIONS = 10_000  # stations of one scenario (pairs grow as the square)
 

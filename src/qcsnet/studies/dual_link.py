@@ -17,14 +17,13 @@ import math
 import numpy as np
 
 from qcsnet.budget import check_allocation
-from qcsnet.constants import EARTH_RADIUS_M, EARTH_ROTATION_RAD_S
+from qcsnet.constants import EARTH_RADIUS_M, EARTH_ROTATION_RAD_S, MAX_RC_EBITS_S
 from qcsnet.errors import InputError
 from qcsnet.network.geometry import eci_to_ecef, mean_motion_rad_s, range_and_elevation, satellite_eci, station_ecef
 from qcsnet.network.hardware import LinkHardware
 
 MAX_ALTITUDE_KM = 30_000.0  # the satellite must pass over the ground: below geostationary (35,786 km)
 MAX_DISTANCE_KM = 20_000.0  # half of the equator: an arc beyond it is the shorter one the other way
-MAX_RC_EBITS_S = 1e12  # as a scenario's rc
 MAX_VALUES = 1000  # distances or altitudes of one study
 BYTES_PER_SAMPLE = 8 * 10  # float64 working arrays per (time, station) sample
 

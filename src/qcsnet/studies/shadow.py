@@ -18,8 +18,9 @@ import math
 import numpy as np
 
 from qcsnet.budget import check_allocation
-from qcsnet.constants import EARTH_RADIUS_M
+from qcsnet.constants import EARTH_RADIUS_M, MAX_RC_EBITS_S
 from qcsnet.errors import InputError
+from qcsnet.network.constellation import MAX_ALTITUDE_M
 from qcsnet.network.geometry import (
     central_angle_rad,
     eci_to_ecef,
@@ -31,8 +32,7 @@ from qcsnet.network.geometry import (
 from qcsnet.network.hardware import LinkHardware
 from qcsnet.network.traces import warn_large
 
-MAX_ALTITUDE_KM = 100_000.0  # as a scenario's altitude_km
-MAX_RC_EBITS_S = 1e12  # as a scenario's rc
+MAX_ALTITUDE_KM = MAX_ALTITUDE_M / 1e3  # as a scenario's altitude_km
 MAX_TAU_S = 86_400.0  # a day of hold-over: the swept shadow is then a band around the Earth
 SLOW_SWEEP_STEPS = 1_000  # steps of the swept shadow above which a run warns (each maps the whole grid)
 GRID_BYTES_PER_CELL = 8 * 16  # float64 working arrays per grid cell (position, range, elevation, rate)
