@@ -134,15 +134,14 @@ class StaticComparison:
 # - dark counts: the stated rate passes through the detector efficiency (1000 Hz -> 500 Hz
 #   detected), as if dark counts were photons.
 PAPER_JITTER_FWHM_SCALE = math.sqrt(2.0)
-PAPER_DARK_COUNTS_THROUGH_EFFICIENCY = True
 
 
 def static_settings(reference_row: dict, paper_conventions: bool = True):
     """The acquisition of one row of the paper's static tables (its loss and jitter).
 
     With ``paper_conventions`` the stated jitter and dark counts are converted to the
-    physical values the paper's simulation used (:data:`PAPER_JITTER_FWHM_SCALE`,
-    :data:`PAPER_DARK_COUNTS_THROUGH_EFFICIENCY`); without, they are taken literally.
+    physical values the paper's simulation used (:func:`with_paper_conventions`); without,
+    they are taken literally.
     """
     from qcsnet.photon.acquisition import AcquisitionSettings
 
@@ -157,12 +156,12 @@ def with_paper_conventions(settings):
     """Settings stated as the paper states them -> the physical ones its simulation used.
 
     The jitter FWHM is scaled by :data:`PAPER_JITTER_FWHM_SCALE` and the dark-count rate
-    by the detector efficiency (:data:`PAPER_DARK_COUNTS_THROUGH_EFFICIENCY`).
+    by the detector efficiency.
     """
     from dataclasses import replace
 
-    dark = settings.dark_hz * (settings.efficiency if PAPER_DARK_COUNTS_THROUGH_EFFICIENCY else 1.0)
-    return replace(settings, jitter_fwhm_ps=settings.jitter_fwhm_ps * PAPER_JITTER_FWHM_SCALE, dark_hz=dark)
+    return replace(settings, jitter_fwhm_ps=settings.jitter_fwhm_ps * PAPER_JITTER_FWHM_SCALE,
+                   dark_hz=settings.dark_hz * settings.efficiency)
 
 
 def compare_static_row(reference_row: dict, row) -> StaticComparison:

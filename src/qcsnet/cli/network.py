@@ -46,20 +46,16 @@ def format_network_table(figures) -> str:
 def write_network_outputs(cfg, result, out: Path) -> None:
     """``--out``: the scenario, the figures (CSV, netCDF) and the traces of each altitude, as
     one set (:func:`~qcsnet.output.files.output_set`: a rerun leaves no other run's traces)."""
-    from qcsnet.errors import InputError
     from qcsnet.output.files import check_unique, number_label, output_set
 
     names = {alt: f"traces_{number_label(alt)}km" for alt in result.traces}
     check_unique(names.values(), "traces files")
     rows = result.rows()
-    cells = {(r["altitude_km"], r["rc_ebits_s"], r["tau_s"], r["pair"]) for r in rows}
-    if len(cells) != len(rows):  # two pairs with one name would merge in figures.nc
-        raise InputError("stations: two station pairs have the same name (a station name contains '/'); rename "
-                         "the stations so that every pair has its own name")
+    figures = result.to_dataset()  # refuses pairs that share a name before anything is written
     with output_set(out, "network", replaces=("traces_*km.nc", "traces_*km.csv")) as staged:
         atomic_write_text(staged / "scenario.toml", to_toml(cfg))
         atomic_write_text(staged / "figures.csv", rows_to_csv(rows))
-        write_netcdf(result.to_dataset(), staged / "figures.nc")
+        write_netcdf(figures, staged / "figures.nc")
         for alt, ds in result.traces.items():
             write_netcdf(ds, staged / f"{names[alt]}.nc")
             atomic_write_text(staged / f"{names[alt]}.csv", ds.to_dataframe().reset_index().to_csv(index=False))

@@ -151,8 +151,9 @@ def figures_arrays(figures):
     for r in rows:
         at = tuple(index[c][getattr(r, c)] for c in DESIGN_COLUMNS)
         if at in seen:
-            raise InputError(f"figures: two rows for pair {r.pair!r} at altitude {r.altitude_km:g} km, R_c "
-                             f"{r.rc_ebits_s:g}, tau {r.tau_s:g} s; station names must give distinct pair names")
+            raise InputError(f"pair = {r.pair!r} names two station pairs (altitude {r.altitude_km:g} km, R_c "
+                             f"{r.rc_ebits_s:g}, tau {r.tau_s:g} s); rename the stations so that every pair has "
+                             "its own name")
         seen.add(at)
         for c in values:
             v = getattr(r, c)

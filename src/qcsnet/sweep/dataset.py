@@ -37,9 +37,7 @@ def sweep_dataset(spec: SweepSpec, done: dict):
     derived = [c for c, key in (("rc_ebits_s", "rc"), ("tau_s", "tau_s"))
                if spec.base.get(key) == "auto" and key not in spec.grid]
     swept = [_dim_name(k) for k in spec.grid]
-    for rows in done.values():
-        _check_distinct(rows)
-    points = {idx: figures_arrays(rows) for idx, rows in done.items()}
+    points = {idx: figures_arrays(rows) for idx, rows in done.items()}  # refuses pairs sharing a name
     first_axes, _ = next(iter(points.values()))
     # an axis stays when it is not swept and the base holds several values (R_c always, unless derived)
     drop = [c for c in DESIGN_AXES
@@ -104,19 +102,6 @@ def timing_sweep_dataset(spec: SweepSpec, done: dict):
     out["percent_within_precision_mean"] = out["percent_within_precision"].mean("station").assign_attrs(units="%")
     out.attrs.update(sweep=spec.name, kind=spec.kind, base=json.dumps(spec.base), grid=json.dumps(spec.grid))
     return out
-
-
-def _check_distinct(rows) -> None:
-    """Refuse rows that would share one cell of the Dataset (two pairs with one name would
-    otherwise merge, one holding the other's value)."""
-    seen = set()
-    for r in rows:
-        get = r.get if isinstance(r, dict) else lambda c, r=r: getattr(r, c)
-        key = tuple(get(c) for c in ("altitude_km", "rc_ebits_s", "tau_s", "pair"))
-        if key in seen:
-            raise InputError(f"pair = {key[3]!r} names two station pairs (a station name contains '/'); rename "
-                             "the stations so that every pair has its own name")
-        seen.add(key)
 
 
 def _dim_name(key):

@@ -22,6 +22,7 @@ from pathlib import Path
 from qcsnet.budget import check_allocation
 from qcsnet.errors import InputError
 from qcsnet.network.constellation import alternating_tilts
+from qcsnet.network.runner import ROW_BYTES  # one result row (its dict and its JSON), for the budget
 from qcsnet.network.traces import time_grid_size
 from qcsnet.scenario import AcquisitionConfig, HardwareConfig, NetworkScenario, read_toml, validate_scenario
 from qcsnet.scenario.runner import check_timing_scenario
@@ -80,7 +81,6 @@ NOT_SWEPT = {  # scenario keys a grid cannot sweep, and why
     "timing.reference": "the stations of the result change with it; run one sweep per reference",
     "tle": "a TLE is a pair of element lines, not a design parameter; run one sweep per TLE",
 }
-ROW_BYTES = 2_000  # memory of one result row while a sweep runs (its dict and its JSON), for the budget
 
 
 def _type_name(v) -> str:
@@ -175,7 +175,6 @@ def parse_sweep(data: dict, name="sweep", max_points: int | None = DEFAULT_MAX_P
         raise InputError(f"sweep file: the grid has {n:,} points, more than max_points = {max_points:,}; give a "
                          f"smaller grid, or --max-points {n} (or --yes) to run it")
     first = point_scenario(spec, next(spec.points())[1])
-    _check_result_names(first, kind)
     check_allocation(f"the sweep's results ({n:,} points x {_rows_per_point(first, kind):,} rows)",
                      float(n) * _rows_per_point(first, kind) * ROW_BYTES, "give a smaller grid")
     for _, point in spec.points():  # every point must be a valid scenario (and, for timing, a valid timing run)
@@ -193,21 +192,6 @@ def _rows_per_point(cfg: NetworkScenario, kind: str) -> int:
     taus = 1 if cfg.tau_s == "auto" else len(cfg.tau_s)
     rcs = 1 if cfg.rc == "auto" else len(cfg.rc)
     return max(n * (n - 1) // 2, 1) * len(cfg.altitude_km) * taus * rcs
-
-
-def _check_result_names(cfg: NetworkScenario, kind: str) -> None:
-    """The Dataset's pair (or station) labels must be distinct: station names containing
-    ``/`` can make two pairs one label (``A/B`` + ``C`` and ``A`` + ``B/C``)."""
-    names = [s.name for s in cfg.build_stations()]
-    if kind == "timing":
-        return
-    seen = {}
-    for a, b in itertools.combinations(names, 2):
-        label = f"{a}/{b}"
-        if label in seen:
-            raise InputError(f"stations: the pairs {seen[label][0]!r} + {seen[label][1]!r} and {a!r} + {b!r} are "
-                             f"both named {label!r}; rename the stations so that no name contains '/'")
-        seen[label] = (a, b)
 
 
 def load_sweep(path, max_points: int | None = DEFAULT_MAX_POINTS) -> SweepSpec:
