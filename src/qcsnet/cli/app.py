@@ -90,6 +90,28 @@ def scenario_default(key: str) -> str:
     return f"default: the scenario's, else {text}"
 
 
+SKY_HELP = ("Sky: paper (dark counts only) | night | day-night (the Sun from [sky] start_utc or --date) | "
+            "weather (and [sky] clear_fraction clouds, the shipped climatology where left out)")
+
+
+def sky_option(note: str = "", default: str = "the scenario's [sky], else paper"):
+    """The ``--sky`` option (``[sky] model``) of every command that runs a scenario's links."""
+    return typer.Option(None, help=f"{SKY_HELP}{'; ' + note if note else ''} (default: {default}).")
+
+
+def date_option():
+    """The ``--date`` option (``[sky] start_utc``): the date of t = 0 of the scenario's orbits."""
+    return typer.Option(None, help="ISO 8601 UTC date of t = 0: where the Sun stands and the clouds' calendar "
+                                   "month under a sky other than paper, a label under paper ([sky] start_utc; "
+                                   "default: the scenario's, else 2026-01-01T00:00Z).")
+
+
+def sky_overrides(sky=None, date=None, weather_seeds=None) -> dict | None:
+    """The ``[sky]`` table's overrides of ``--sky``, ``--date`` and ``--weather-seeds`` (None: none given)."""
+    table = {k: v for k, v in (("model", sky), ("start_utc", date), ("weather_seeds", weather_seeds)) if v is not None}
+    return table or None
+
+
 MAX_LIST = 1000  # values of one comma-separated option
 
 

@@ -11,6 +11,7 @@ import typer
 
 from qcsnet.cli.app import (
     app,
+    date_option,
     echo_json,
     load_scenario_with,
     path_argument,
@@ -18,6 +19,8 @@ from qcsnet.cli.app import (
     printable,
     scenario_default,
     scenario_overrides,
+    sky_option,
+    sky_overrides,
 )
 from qcsnet.cutoff import LOSS_SEARCH_DB, LOSS_TOLERANCE_DB, NETWORK_SUCCESS
 from qcsnet.errors import InputError
@@ -223,9 +226,8 @@ def network(
     step_s: Optional[float] = typer.Option(None, help=f"Time step [s] ({scenario_default('step_s')})."),
     j2: Optional[bool] = typer.Option(None, "--j2/--no-j2", help="Secular J2 drift of the orbits (default: the "
                                                                  "scenario's, else off)."),
-    sky: Optional[str] = typer.Option(None, help="Sky: paper (dark counts only; default) | night | day-night "
-                                      "(the Sun from [sky] start_utc; adds percent_connected_day/night) | weather "
-                                      "(and [sky] clear_fraction clouds)."),
+    sky: Optional[str] = sky_option("other than paper adds percent_connected_day/night"),
+    date: Optional[str] = date_option(),
     weather_seeds: Optional[int] = typer.Option(None, help="With --sky weather: cloud draws (seeds [sky] seed, "
                                                 "seed+1, ...) the figures are the mean of, with their spread "
                                                 "(--json adds <figure>_seeds_std, _seeds_min, _seeds_max) "
@@ -272,8 +274,8 @@ def network(
         overrides["stations_csv"] = csv_file
     if tle_catalogue is not None:
         overrides["tle_catalogue"] = str(tle_catalogue)
-    if sky is not None or weather_seeds is not None:
-        overrides["sky"] = {k: v for k, v in (("model", sky), ("weather_seeds", weather_seeds)) if v is not None}
+    if sky_overrides(sky, date, weather_seeds) is not None:
+        overrides["sky"] = sky_overrides(sky, date, weather_seeds)
     cfg = load_scenario_with(scenario, overrides)
     if print_config:
         if as_json or out is not None:  # --print-config runs nothing: an output option would be ignored

@@ -8,7 +8,17 @@ from typing import Optional
 
 import typer
 
-from qcsnet.cli.app import app, echo_json, parse_floats, path_argument, path_option, printable
+from qcsnet.cli.app import (
+    app,
+    date_option,
+    echo_json,
+    parse_floats,
+    path_argument,
+    path_option,
+    printable,
+    sky_option,
+    sky_overrides,
+)
 from qcsnet.errors import InputError
 from qcsnet.output.files import ensure_dir, output_set, write_netcdf
 from qcsnet.output.plots import save_plot
@@ -141,10 +151,8 @@ def traces(
                                                    "none, the scenario's design alone)."),
     values: Optional[str] = typer.Option(None, help="Values of --panel, comma-separated, in its unit (tau_s [s], "
                                                     "tilt_deg [deg]) (default: none; needs --panel)."),
-    sky: Optional[str] = typer.Option(None, help="Sky: paper (dark counts only) | night | day-night (the Sun from "
-                                                 "[sky] start_utc) | weather (and [sky] clear_fraction clouds); "
-                                                 "other than paper, the panels shade night and clouds (default: "
-                                                 "the scenario's [sky], else paper)."),
+    sky: Optional[str] = sky_option("other than paper, the panels shade night and clouds"),
+    date: Optional[str] = date_option(),
     out: Optional[Path] = path_option(None, help="Folder for traces.png / .nc (default: ./traces)."),
     as_json: bool = JSON,
 ):
@@ -159,7 +167,7 @@ def traces(
 
     names = [s.strip() for s in pair.split(",")]
     overrides = {"days": days, "tau_s": [tau_s] if tau_s is not None else None,
-                 "sky": {"model": sky} if sky is not None else None}
+                 "sky": sky_overrides(sky, date)}
     cfg = load_scenario(scenario, overrides)
     if values is not None and panel is None:
         raise InputError("--values needs --panel")
@@ -212,8 +220,9 @@ def solar_time(
                                                         "altitude and R_c, span, hardware and [sky] are used."),
     station: Optional[str] = typer.Option(None, help="The station (a code or the scenario's name; default: the "
                                                      "scenario's first)."),
-    sky: Optional[str] = typer.Option(None, help="Sky: night | day-night | weather (default: the scenario's [sky], "
-                                                 "day-night where that is the paper's, which has no Sun)."),
+    sky: Optional[str] = sky_option(default="the scenario's [sky], day-night where that is the paper's, which has "
+                                            "no Sun"),
+    date: Optional[str] = date_option(),
     days: Optional[float] = typer.Option(None, help="Span [days] (default: the scenario's, else 3)."),
     bins: int = typer.Option(24, help="Bins of solar time over 24 h (default 24: one an hour)."),
     out: Optional[Path] = path_option(None, help="Folder for background.png, solar_time.csv and solar_time.nc "
@@ -229,14 +238,14 @@ def solar_time(
     from qcsnet.scenario import load_scenario
     from qcsnet.studies.solar_time import solar_time_profile
 
-    overrides = {"days": days, "sky": {"model": sky} if sky is not None else None}
+    overrides = {"days": days, "sky": sky_overrides(sky, date)}
     cfg = load_scenario(scenario, overrides)
     if cfg.sky_model == "paper" and sky is None:  # the scenario's sky has no Sun: the study's default
-        cfg = load_scenario(scenario, {**overrides, "sky": {"model": "day-night"}})
+        cfg = load_scenario(scenario, {**overrides, "sky": sky_overrides("day-night", date)})
     names = [s if isinstance(s, str) else s.name for s in cfg.stations]
     name = (station if station is not None else names[0]).strip()
     if scenario is None and name not in names:
-        cfg = load_scenario(None, {**overrides, "sky": {"model": cfg.sky_model},
+        cfg = load_scenario(None, {**overrides, "sky": sky_overrides(cfg.sky_model, date),
                                    "stations": list(dict.fromkeys(names + [name]))})
     ds = solar_time_profile(cfg, name, bins)
     rows = [{c: float(ds[c].values[i]) for c in SOLAR_COLUMNS} for i in range(ds.sizes["solar_time_h"])]

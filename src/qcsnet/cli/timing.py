@@ -9,7 +9,17 @@ from typing import Optional
 import typer
 
 from qcsnet.bounds import check_number
-from qcsnet.cli.app import app, echo_json, path_argument, path_option, printable, scenario_default
+from qcsnet.cli.app import (
+    app,
+    date_option,
+    echo_json,
+    path_argument,
+    path_option,
+    printable,
+    scenario_default,
+    sky_option,
+    sky_overrides,
+)
 from qcsnet.constants import MAX_SEED, PRECISION_RANGE_NS
 from qcsnet.errors import InputError
 from qcsnet.frames import SCENARIO_EPOCH_UTC
@@ -82,9 +92,8 @@ def timing(
                                                                               "else 1)."),
     seed: Optional[int] = typer.Option(None, help="Seed of the clocks' noise and the measurements (default: the "
                                                   "scenario's timing.seed, else 0)."),
-    sky: Optional[str] = typer.Option(None, help="Sky: paper (dark counts only; default) | night | day-night "
-                                      "(the Sun from [sky] start_utc) | weather (and [sky] clear_fraction "
-                                      "clouds)."),
+    sky: Optional[str] = sky_option(),
+    date: Optional[str] = date_option(),
     filter_method: Optional[str] = typer.Option(None, "--filter", help="Clock filter: dense (every clock in one "
                                                 "Kalman filter) | schmidt (a backbone of the satellites and "
                                                 "--backbone-stations stations, the others leaves; scales to "
@@ -116,7 +125,7 @@ def timing(
              if v is not None}
     overrides = {"days": days, "satellite_clock": satellite_clock, "timing": table or None,
                  "acquisition": {"precision_ns": precision_ns} if precision_ns is not None else None,
-                 "sky": {"model": sky} if sky is not None else None}
+                 "sky": sky_overrides(sky, date)}
     cfg = load_scenario(scenario, overrides)
     result = run_timing_scenario(cfg, progress=True)
     if out is not None:

@@ -227,6 +227,48 @@ def sky_count_rate_hz(radiance, filter_nm, receiver_radius_m, fov_urad, efficien
     return np.asarray(radiance, dtype=float) * filter_nm * area * omega * efficiency * photons_per_j
 
 
+def _receiver(hw, side: str) -> dict:
+    """:func:`sky_count_rate_hz`'s receiver keywords of the ground or the satellite receiver of ``hw``."""
+    return dict(filter_nm=getattr(hw, f"{side}_filter_nm"), receiver_radius_m=getattr(hw, f"{side}_radius_m"),
+                fov_urad=getattr(hw, f"{side}_fov_urad"), efficiency=getattr(hw, f"{side}_detector_efficiency"),
+                wavelength_m=hw.wavelength_m)
+
+
+def receiver_backgrounds_hz(model, hardware, dark_hz, sun_elevation_deg, cos_view_zenith, cos_gamma, distance_au=1.0):
+    """Background count rates [1/s] at the satellite's (uplink) and the station's (downlink)
+    receiver of one link, for any geometry (the pass level's windows; :func:`link_backgrounds`
+    does the same for every link of a network on its grid).
+
+    Parameters
+    ----------
+    model : {"night", "day-night", "weather"}
+        The sky (``"weather"``'s clouds cut links; they add no background).
+    hardware : LinkHardware
+        Receive radii, fields of view, filters, efficiencies, wavelength.
+    dark_hz : float
+        The detectors' dark counts [1/s], added.
+    sun_elevation_deg, cos_view_zenith, cos_gamma, distance_au : array_like
+        The Sun's elevation at the station [deg], the cosines of the downlink view direction's
+        zenith angle and of its angle to the Sun, and the Earth-Sun distance [au].
+
+    Returns
+    -------
+    up_hz, down_hz : ndarray
+    """
+    check_sky_model(model)
+    if model == "paper":
+        raise InputError('sky = "paper" has no sky background; its receivers count the dark counts alone')
+    hw = hardware
+    _check_wavelength(hw.wavelength_m)
+    h = np.asarray(sun_elevation_deg, dtype=float)
+    if model == "night":
+        h = np.full(np.broadcast(h, cos_view_zenith).shape, ASTRONOMICAL_TWILIGHT_DEG - 1.0)
+    up = dark_hz + sky_count_rate_hz(earth_radiance(hw.wavelength_m, h, distance_au), **_receiver(hw, "satellite"))
+    down = dark_hz + sky_count_rate_hz(clear_sky_radiance(hw.wavelength_m, h, cos_view_zenith, cos_gamma,
+                                                          distance_au), **_receiver(hw, "ground"))
+    return np.broadcast_to(up, down.shape).copy(), down
+
+
 def station_sun_elevation_deg(stations, epoch: Epoch, t_s):
     """The Sun's elevation at each station [deg], shape (G, T) (the network level's sphere)."""
     up = local_vertical([s.lat_deg for s in stations], [s.lon_deg for s in stations])
@@ -264,11 +306,7 @@ def link_backgrounds(model, start_utc, constellation, stations, hardware, t_s, d
     hw = hardware
     S, G, T = constellation.n_satellites, len(stations), len(t_s)
     t = np.asarray(t_s, dtype=float)
-    ground = dict(filter_nm=hw.ground_filter_nm, receiver_radius_m=hw.ground_radius_m, fov_urad=hw.ground_fov_urad,
-                  efficiency=hw.ground_detector_efficiency, wavelength_m=hw.wavelength_m)
-    space = dict(filter_nm=hw.satellite_filter_nm, receiver_radius_m=hw.satellite_radius_m,
-                 fov_urad=hw.satellite_fov_urad, efficiency=hw.satellite_detector_efficiency,
-                 wavelength_m=hw.wavelength_m)
+    ground, space = _receiver(hw, "ground"), _receiver(hw, "satellite")
     _check_wavelength(hw.wavelength_m)
     if model == "night":  # "weather" is "day-night" here: its clouds cut links, they add no background
         up = dark_hz + sky_count_rate_hz(NIGHT_SKY_RADIANCE, **space)
@@ -304,7 +342,8 @@ def link_backgrounds(model, start_utc, constellation, stations, hardware, t_s, d
 __all__ = ["ASTRONOMICAL_TWILIGHT_DEG", "CIE_CLEAR_SKY", "CIVIL_TWILIGHT_DEG", "EARTH_BOND_ALBEDO",
            "NIGHT_SKY_RADIANCE", "SKY_MODELS", "check_sky_model", "cie_relative", "clear_sky_radiance",
            "diffuse_horizontal_w_m2_nm", "earth_radiance", "extraterrestrial_w_m2_nm", "link_backgrounds",
-           "sky_count_rate_hz", "sky_epoch", "sky_wavelength_range_nm", "station_sun_elevation_deg"]
+           "receiver_backgrounds_hz", "sky_count_rate_hz", "sky_epoch", "sky_wavelength_range_nm",
+           "station_sun_elevation_deg"]
 
 
 def samples_under_sky(samples, model, start_utc, constellation, stations, hardware, dark_hz, j2=False,

@@ -84,7 +84,8 @@ def static_arrival(s: AcquisitionSettings):
     return lambda birth: birth + s.delay_ps + s.velocity_m_s / SPEED_OF_LIGHT_M_S * birth
 
 
-def _one_direction(s: AcquisitionSettings, direction, rng, local_clock, remote_clock, arrival=None):
+def _one_direction(s: AcquisitionSettings, direction, rng, local_clock, remote_clock, arrival=None,
+                   remote_background_hz=None):
     """Local and far-side streams [int64 ps] of one source's pairs, each on its own clock.
 
     Thinning: pairs seen only by the local detector, and dark counts, form a uniform
@@ -94,6 +95,8 @@ def _one_direction(s: AcquisitionSettings, direction, rng, local_clock, remote_c
     clock reads offset + (1 + drift) t in coordinate time t [ps] from the start.
     ``arrival(birth_ps) -> arrival_ps`` maps emission to reception (coordinate time) per
     photon: :func:`static_arrival` by default, the light-time polynomial along a pass.
+    ``remote_background_hz``: the receiving detector's background [1/s] (its dark counts and
+    the sky's light; default ``s.dark_hz``); the local detector sees its dark counts alone.
     """
     T_ps = s.acquisition_s * 1e12
     res = int(s.resolution_ps)
@@ -109,7 +112,8 @@ def _one_direction(s: AcquisitionSettings, direction, rng, local_clock, remote_c
     local = np.insert(background, np.searchsorted(background, coincident), coincident)
     birth = np.concatenate([both, rng.uniform(0, T_ps, n_remote)])
     arrival = (arrival or static_arrival(s))(birth)
-    darks = rng.uniform(0, T_ps, rng.poisson(s.dark_hz * s.acquisition_s))
+    b_remote = s.dark_hz if remote_background_hz is None else float(remote_background_hz)
+    darks = rng.uniform(0, T_ps, rng.poisson(b_remote * s.acquisition_s))
     remote = np.sort(_ticks(np.concatenate([_jittered(arrival, s, rng), darks]), *remote_clock, res))
     return local, remote
 
@@ -137,35 +141,38 @@ BYTES_PER_LOCAL_EVENT = 40  # int64 kept, float64 cumsum and its exponential dra
 BYTES_PER_REMOTE_EVENT = 40  # float64 births, arrivals, jittered copy, int64 kept and its sort copy
 
 
-def expected_events(settings: AcquisitionSettings, direction="ab"):
-    """Mean detections (local, remote) of one direction's source in one acquisition."""
-    c = direction_counts(settings, _link_loss_db(settings, direction))
+def expected_events(settings: AcquisitionSettings, direction="ab", remote_background_hz=None):
+    """Mean detections (local, remote) of one direction's source in one acquisition (the
+    receiving detector's background ``remote_background_hz`` [1/s], default the dark counts)."""
+    c = direction_counts(settings, _link_loss_db(settings, direction), remote_background_hz)
     return c.local, c.remote
 
 
-def stream_bytes(settings: AcquisitionSettings) -> float:
+def stream_bytes(settings: AcquisitionSettings, background_ab_hz=None, background_ba_hz=None) -> float:
     """Estimated peak memory of :func:`simulate_streams` [bytes]: the four kept int64 streams
-    plus the temporaries of the larger direction (Poisson means plus 6 sigma)."""
+    plus the temporaries of the larger direction (Poisson means plus 6 sigma); the receiving
+    detectors' backgrounds as :func:`simulate_streams` takes them."""
     def hi(mean):
         return mean + 6 * math.sqrt(mean) + 16
 
-    sizes = [tuple(hi(m) for m in expected_events(settings, d)) for d in ("ab", "ba")]
+    sizes = [tuple(hi(m) for m in expected_events(settings, d, b))
+             for d, b in (("ab", background_ab_hz), ("ba", background_ba_hz))]
     kept = 8 * sum(a + b for a, b in sizes)
     work = max(BYTES_PER_LOCAL_EVENT * a + BYTES_PER_REMOTE_EVENT * b for a, b in sizes)
     return kept + work
 
 
-def check_stream_memory(settings: AcquisitionSettings) -> None:
+def check_stream_memory(settings: AcquisitionSettings, background_ab_hz=None, background_ba_hz=None) -> None:
     """Refuse (:class:`~qcsnet.budget.MemoryBudgetError`) an acquisition whose four streams
     would not fit the memory budget, before any photon is drawn."""
-    local, remote = expected_events(settings)
+    local, remote = expected_events(settings, "ab", background_ab_hz)
     check_allocation(f"the photon streams of one acquisition (~{local:.3g} local and {remote:.3g} remote "
-                     "detections per direction)", stream_bytes(settings),
+                     "detections per direction)", stream_bytes(settings, background_ab_hz, background_ba_hz),
                      "lower --source-rate-hz, --dark-hz or --acquisition-ms")
 
 
 def simulate_streams(settings: AcquisitionSettings, rng, alice_clock, bob_clock, arrival_ab=None,
-                     arrival_ba=None) -> TwoWayStreams:
+                     arrival_ba=None, background_ab_hz=None, background_ba_hz=None) -> TwoWayStreams:
     """The four streams of one acquisition with given clocks and photon flights.
 
     Parameters
@@ -179,16 +186,20 @@ def simulate_streams(settings: AcquisitionSettings, rng, alice_clock, bob_clock,
     arrival_ab, arrival_ba : callable, optional
         birth_ps -> arrival_ps of each direction's photons (coordinate time); by default
         the static link of ``settings``.
+    background_ab_hz, background_ba_hz : float, optional
+        Background at the receiving detector of each direction, Bob's for Alice's pairs and
+        Alice's for Bob's [1/s] (its dark counts plus the sky's light; default
+        ``settings.dark_hz``). The local detectors count their dark counts alone.
 
     Returns
     -------
     TwoWayStreams
         With ``offset_ps`` = Bob's reading minus Alice's at t = 0.
     """
-    check_stream_memory(settings)
+    check_stream_memory(settings, background_ab_hz, background_ba_hz)
     offset_ps = bob_clock[1] - alice_clock[1]
-    a_local, b_remote = _one_direction(settings, "ab", rng, alice_clock, bob_clock, arrival_ab)
-    b_local, a_remote = _one_direction(settings, "ba", rng, bob_clock, alice_clock, arrival_ba)
+    a_local, b_remote = _one_direction(settings, "ab", rng, alice_clock, bob_clock, arrival_ab, background_ab_hz)
+    b_local, a_remote = _one_direction(settings, "ba", rng, bob_clock, alice_clock, arrival_ba, background_ba_hz)
     return TwoWayStreams(
         alice_local=a_local,
         alice_remote=a_remote,

@@ -13,8 +13,8 @@ from qcsnet.network.runner import NetworkResult, run_network
 from qcsnet.scenario.schema import NetworkScenario
 from qcsnet.timing.clocks import load_clock
 
-__all__ = ["check_runs_circular_orbits", "check_timing_scenario", "pass_link", "run_pass_scenario", "run_scenario",
-           "run_timing_scenario", "scenario_cutoff", "scenario_rc_hz", "scenario_tau_s"]
+__all__ = ["check_runs_circular_orbits", "check_timing_scenario", "pass_link", "pass_sky", "run_pass_scenario",
+           "run_scenario", "run_timing_scenario", "scenario_cutoff", "scenario_rc_hz", "scenario_tau_s"]
 
 
 def scenario_rc_hz(cfg: NetworkScenario, progress: bool = False) -> list[float]:
@@ -212,6 +212,8 @@ def pass_link(cfg: NetworkScenario, station: str | None = None, satellite: int |
     g = stations[name]
     hardware = cfg.build_link()
     when = parse_utc(date)
+    if when is None and cfg.sky is not None and cfg.sky.start_utc is not None:  # the scenario's own date
+        when = parse_utc(cfg.sky.start_utc, "start_utc")
     if tle is not None:
         if satellite is not None:
             raise InputError(f"satellite = {satellite!r}: --satellite picks one of the scenario's circular orbits "
@@ -242,6 +244,32 @@ def pass_link(cfg: NetworkScenario, station: str | None = None, satellite: int |
     return PassLink(orbit, site, hardware, cfg.j2), when or parse_utc(SCENARIO_EPOCH_UTC), name
 
 
+def pass_sky(cfg: NetworkScenario, station: str, epoch, dut1_s: float | None = None, search_s: float = 0.0):
+    """The scenario's sky over a pass of ``station`` whose t = 0 is ``epoch`` (a datetime): a
+    :class:`~qcsnet.timing.pass_sky.PassSky` (:mod:`qcsnet.timing.pass_sky`). Under ``"weather"``
+    the station's clouds are the network run's first seed: every station's series on the
+    scenario's grid from ``epoch``, lengthened to ``search_s`` [s] when the search reaches beyond
+    the scenario's days. ``dut1_s``: UT1 - UTC [s] of the Sun's Earth rotation angle (None: the
+    bundled table, as the network level takes it)."""
+    from qcsnet.frames import Epoch
+    from qcsnet.network.sun import check_sun_date
+    from qcsnet.network.traces import time_grid_s
+    from qcsnet.timing.pass_sky import PassSky
+
+    check_sun_date(epoch, "date")
+    t0 = Epoch.at(epoch, dut1_s)
+    options = _sky_options(cfg)
+    if cfg.sky_model != "weather":
+        return PassSky(cfg.sky_model, t0, options["dark_hz"])
+    stations = cfg.build_stations()
+    t = time_grid_s(max(cfg.days * 86400.0, search_s + PASS_SEARCH_MARGIN_S), cfg.step_s)
+    cloudy = options["clouds"].cloudy(stations, t, t0.utc.isoformat())
+    return PassSky("weather", t0, options["dark_hz"], t, cloudy[[s.name for s in stations].index(station)])
+
+
+PASS_SEARCH_MARGIN_S = 3600.0  # the clouds' grid reaches an hour past the pass search, for the pass's end
+
+
 def run_pass_scenario(cfg: NetworkScenario, station=None, satellite=None, tle=None, date=None, acquisition_ms=None,
                       compensation="orbit", ephemeris_error_m=1.0, ephemeris_error_mm_s=1.0,
                       estimator="matched-filter", seed=0, search_h=PASS_SEARCH_H, velocity_error_m_s=None,
@@ -264,16 +292,20 @@ def run_pass_scenario(cfg: NetworkScenario, station=None, satellite=None, tle=No
 
     from qcsnet.timing.pass_level import PassSettings, find_pass, simulate_pass
 
-    check_paper_sky(cfg, "qcsnet pass")
     link, epoch, name = pass_link(cfg, station, satellite, tle if tle is not None else cfg.tle, date, dut1_s)
     acq = cfg.build_acquisition()
     if acquisition_ms is not None:
         acq = replace(acq, acquisition_s=float(acquisition_ms) / 1e3)
+    rc = scenario_rc_hz(cfg, progress)[0]
+    if cfg.sky_model != "paper":  # the sky's backgrounds and clouds on the link; R_c follows the background
+        from qcsnet.links import BackgroundCutoff
+
+        link = replace(link, sky=pass_sky(cfg, name, epoch, dut1_s, search_h * 3600.0))
+        rc = BackgroundCutoff.from_table(rc, acq.dark_hz)
     modes = [compensation] if isinstance(compensation, str) else list(compensation)
     clocks = load_clock(cfg.timing.ground_clock), load_clock(cfg.satellite_clock or DEFAULT_SATELLITE_CLOCK)
     settings = [PassSettings(acq, m, ephemeris_error_m, ephemeris_error_mm_s * 1e-3, velocity_error_m_s, estimator,
                              *clocks, seed=seed) for m in modes]
-    rc = scenario_rc_hz(cfg, progress)[0]
     aos, los = find_pass(link, 0.0, search_h * 3600.0, rc, min_duration_s=0.0, background_up_hz=acq.dark_hz)
     start = stop = None
     if max_windows is not None:  # the windows centred on closest approach

@@ -92,13 +92,15 @@ RELATIVISTIC_RATE_BOUND = 4e-10  # the relativistic rate a LEO clock runs at (~3
 
 @dataclass(frozen=True)
 class PassLink:
-    """One satellite and one ground station: their ephemerides, the station's local vertical
-    and the link hardware."""
+    """One satellite and one ground station: their ephemerides, the station's local vertical,
+    the link hardware and the sky (None: the paper's, the detectors' dark counts alone; a
+    :class:`~qcsnet.timing.pass_sky.PassSky`: its backgrounds, and its clouds cut the link)."""
 
     satellite: object  # state(t) -> (position, velocity), inertial
     station: object  # RotatingStation (state, up)
     hardware: object  # LinkHardware
     j2: bool = False
+    sky: object = None  # PassSky or None
 
     def look(self, t_s):
         """Range [m], range rate [m/s] and sine of elevation at times ``t_s`` (instantaneous)."""
@@ -111,7 +113,27 @@ class PassLink:
     def rates_hz(self, t_s):
         """Uplink and downlink detected-pair rates of the link budget [1/s] (0 below the mask)."""
         rng, _, sin_el = self.look(t_s)
-        return self.hardware.uplink_rate_hz(rng, sin_el), self.hardware.downlink_rate_hz(rng, sin_el)
+        up, down = self.hardware.uplink_rate_hz(rng, sin_el), self.hardware.downlink_rate_hz(rng, sin_el)
+        if self.sky is not None and self.sky.cloudy is not None:  # a cloudy sky carries nothing
+            clear = self.sky.clear(t_s)
+            up, down = np.where(clear, up, 0.0), np.where(clear, down, 0.0)
+        return up, down
+
+    def backgrounds_hz(self, t_s, dark_hz=DEFAULT_DARK_HZ):
+        """Background count rates at the satellite's and the station's receiver [1/s]: the sky's
+        (its own dark counts included) or, without a sky, ``dark_hz``."""
+        if self.sky is None:
+            shape = np.shape(np.atleast_1d(t_s))
+            return np.full(shape, float(dark_hz)), np.full(shape, float(dark_hz))
+        return self.sky.backgrounds_hz(self, t_s)
+
+    def judged_background_hz(self, t_s, dark_hz=DEFAULT_DARK_HZ):
+        """The background a cut-off rule judges the link at [1/s]: ``dark_hz`` without a sky;
+        under a sky the brighter receiver's, as the network level judges
+        (:func:`qcsnet.network.runner.run_network`)."""
+        if self.sky is None:
+            return dark_hz
+        return np.maximum(*self.sky.backgrounds_hz(self, t_s))
 
 
 def find_pass(link: PassLink, start_s: float, search_s: float, rc_hz=0.0, min_duration_s: float = 0.0,
@@ -127,7 +149,8 @@ def find_pass(link: PassLink, start_s: float, search_s: float, rc_hz=0.0, min_du
         Shortest pass accepted [s].
     background_up_hz : float
         Background at the satellite's receiving detector [1/s] (the rule's input; default the
-        paper's dark counts).
+        paper's dark counts); under the link's sky, the sky's at each time instead
+        (:meth:`PassLink.judged_background_hz`).
 
     Returns (aos_s, los_s), refined to 10 ms; a one-line InputError when none within
     ``search_s`` lasts ``min_duration_s``.
@@ -135,11 +158,12 @@ def find_pass(link: PassLink, start_s: float, search_s: float, rc_hz=0.0, min_du
     rule = as_cutoff(rc_hz)
     t = start_s + np.arange(0.0, search_s + SEARCH_STEP_S, SEARCH_STEP_S)
     up, _ = link.rates_hz(t)
-    on = np.asarray(usable(up, rule, background_up_hz), dtype=bool)
+    on = np.asarray(usable(up, rule, link.judged_background_hz(t, background_up_hz)), dtype=bool)
     edges = np.flatnonzero(np.diff(np.concatenate([[False], on, [False]]).astype(np.int8)))
     for a, b in zip(edges[0::2], edges[1::2], strict=True):
         def above(x):
-            return bool(usable(link.rates_hz(np.array([x]))[0], rule, background_up_hz)[0])
+            x = np.array([x])
+            return bool(usable(link.rates_hz(x)[0], rule, link.judged_background_hz(x, background_up_hz))[0])
 
         lo = t[a - 1] if a > 0 else t[a]
         aos = _edge(above, lo, t[a]) if a > 0 else t[a]
@@ -226,6 +250,9 @@ COLUMNS = {  # per-window table: name -> unit
     "offset_true_ps": "ps", "offset_estimate_ps": "ps", "offset_std_ps": "ps", "offset_error_ps": "ps",
     "residual_rate": "1", "residual_rate_std": "1", "crb_ps": "ps", "success": "1",
 }
+SKY_COLUMNS = {  # added under a sky other than the paper's: the Sun, and each receiver's background
+    "sun_elevation_deg": "deg", "background_up_hz": "1/s", "background_down_hz": "1/s",
+}
 
 
 @dataclass
@@ -238,6 +265,7 @@ class PassResult:
     settings: PassSettings
     windows: dict = field(repr=False)
     kinematics: dict = field(default_factory=dict)
+    sky: str = "paper"
 
     def summary(self) -> dict:
         """Per-pass figures: the kinematics of the whole pass (1 s grid), the estimation
@@ -253,12 +281,24 @@ class PassResult:
             "crb_rms_ps": float(np.sqrt(np.mean(w["crb_ps"][ok] ** 2))) if err.size else None,
             "compensation": self.settings.compensation, "estimator": self.settings.estimator,
             "acquisition_ms": self.settings.acquisition.acquisition_s * 1e3,
+            **self._sky_summary(),
         }
+
+    def _sky_summary(self) -> dict:
+        """Under a sky: the Sun's elevation range and the mean background of each receiver."""
+        w = self.windows
+        if "background_up_hz" not in w:
+            return {}
+        return {"sky": self.sky, "sun_elevation_min_deg": float(np.min(w["sun_elevation_deg"])),
+                "sun_elevation_max_deg": float(np.max(w["sun_elevation_deg"])),
+                "background_up_hz": float(np.mean(w["background_up_hz"])),
+                "background_down_hz": float(np.mean(w["background_down_hz"]))}
 
     def to_dataset(self):
         import xarray as xr
 
-        ds = xr.Dataset({k: ("window", np.asarray(v), {"units": COLUMNS[k]}) for k, v in self.windows.items()})
+        units = COLUMNS | SKY_COLUMNS
+        ds = xr.Dataset({k: ("window", np.asarray(v), {"units": units[k]}) for k, v in self.windows.items()})
         ds.attrs.update({k: ("" if v is None else v) for k, v in self.summary().items()})
         return ds
 
@@ -311,10 +351,15 @@ def _workers(workers) -> int:
     return min(4, os.cpu_count() or 1) if workers is None else max(1, int(workers))
 
 
-def _check_stream_memory(acquisition: AcquisitionSettings, workers: int) -> None:
-    """The photon streams of ``workers`` windows at once fit the memory budget (one-line InputError)."""
+def _check_stream_memory(acquisition: AcquisitionSettings, workers: int, background_up_hz=None,
+                         background_down_hz=None) -> None:
+    """The photon streams of ``workers`` windows at once fit the memory budget (one-line InputError);
+    under a sky, the remote streams at the brightest window's backgrounds [1/s] too."""
     T = acquisition.acquisition_s
     stamps = float(sum(c.local for c in two_way_counts(acquisition)))  # both local streams of one window
+    if background_up_hz is not None:  # the sky's light fills the receiving detectors' streams
+        stamps += float(sum(c.remote for c in two_way_counts(acquisition, background_ab_hz=np.max(background_up_hz),
+                                                              background_ba_hz=np.max(background_down_hz))))
     check_allocation(f"the photon streams of {workers} windows at once ({stamps:.3g} local timestamps per window of "
                      f"{T * 1e3:g} ms)", workers * stamps * STREAM_BYTES_PER_STAMP,
                      "shorten the window (acquisition_ms) or lower the source rate")
@@ -349,6 +394,9 @@ class WindowPlan:
         Link losses of each window from the link budget at its middle [dB].
     method : str
         The canonical name of the estimator.
+    background_up_hz, background_down_hz : ndarray, shape (n,), optional
+        Under the link's sky: each window's background at the satellite's and the station's
+        receiver at its middle [1/s] (None: the acquisition's dark counts on every detector).
     """
 
     link: PassLink
@@ -365,6 +413,8 @@ class WindowPlan:
     loss_up_db: np.ndarray
     loss_down_db: np.ndarray
     method: str
+    background_up_hz: np.ndarray | None = None
+    background_down_hz: np.ndarray | None = None
 
     @property
     def window_s(self) -> float:
@@ -443,8 +493,11 @@ def plan_windows(link: PassLink, settings: PassSettings, aos_s: float, los_s: fl
     if n < 1:
         raise InputError(f"acquisition window = {T * 1e3:g} ms is longer than the pass ({(t_last - t_first):.3g} s); "
                          "shorten the window")
-    _check_stream_memory(acq, _workers(workers))
     t0s = t_first + T * np.arange(n)
+    bg_up = bg_down = None
+    if link.sky is not None:  # each window's backgrounds at its middle
+        bg_up, bg_down = link.backgrounds_hz(t0s + 0.5 * T)
+    _check_stream_memory(acq, _workers(workers), bg_up, bg_down)
     pass_seed, clock_seed, *window_seeds = np.random.SeedSequence([int(s.seed), 1]).spawn(n + 2)
     pos_err, vel_err = _ephemeris_error(s, np.random.default_rng(pass_seed))
     predicted = PerturbedEphemeris(link.satellite, tuple(pos_err), tuple(vel_err), 0.5 * (aos_s + los_s))
@@ -457,7 +510,7 @@ def plan_windows(link: PassLink, settings: PassSettings, aos_s: float, los_s: fl
     up_rate, down_rate = _faded_rates(link, t0s + 0.5 * T, s.seed)
     return WindowPlan(link, s, predicted, t0s, tuple(window_seeds), proper_ground_s, proper_sat_s, proper_sat_pred_s,
                       noise_ground_s, noise_sat_s, _rate_bound(s, vel_err), loss_from_rate_db(acq, up_rate),
-                      loss_from_rate_db(acq, down_rate), canonical_estimator(s.estimator))
+                      loss_from_rate_db(acq, down_rate), canonical_estimator(s.estimator), bg_up, bg_down)
 
 
 class WindowRow(NamedTuple):
@@ -500,8 +553,11 @@ def simulate_window(plan: WindowPlan, k: int, prior=None) -> WindowRow:
     true_mid_ps = offset_ps + (sat_drift - ground_drift) * mid * 1e12
     a = replace(acq, link_loss_db=float(min(plan.loss_up_db[k], MAX_LOSS_DB)),
                 link_loss_ba_db=float(min(plan.loss_down_db[k], MAX_LOSS_DB)))
+    # the receiving detectors' backgrounds: the satellite's for the station's pairs, the station's for the satellite's
+    bg_ab = None if plan.background_up_hz is None else float(plan.background_up_hz[k])
+    bg_ba = None if plan.background_down_hz is None else float(plan.background_down_hz[k])
     st = simulate_streams(a, wrng, (ground_drift, 0.0), (sat_drift, offset_ps),
-                          lambda b: b + d_up(b * 1e-12) * 1e12, lambda b: b + d_dn(b * 1e-12) * 1e12)
+                          lambda b: b + d_up(b * 1e-12) * 1e12, lambda b: b + d_dn(b * 1e-12) * 1e12, bg_ab, bg_ba)
     p_up = delay_polynomial(link.station, predicted, t0, T)
     p_dn = delay_polynomial(predicted, link.station, t0, T)
     rate_g = (pg[k + 1] - pg[k]) / T
@@ -565,7 +621,7 @@ def simulate_window(plan: WindowPlan, k: int, prior=None) -> WindowRow:
         "offset_std_ps": std, "offset_error_ps": error if found else math.nan,
         "residual_rate": residual_rate,
         "residual_rate_std": math.sqrt(12.0) * std / (T * 1e12) if math.isfinite(std) else math.nan,
-        "crb_ps": offset_crb_ps(a), "success": ok,
+        "crb_ps": offset_crb_ps(a, bg_ab, bg_ba), "success": ok,
         "uplink_loss_db": a.link_loss_db, "downlink_loss_db": a.link_loss_ba_db,
     }
     lock = (tau_ab - up_mid * 1e12, tau_ba - dn_mid * 1e12, ab.drift, ba.drift) if found else None
@@ -642,7 +698,12 @@ def window_table(plan: WindowPlan, rows: list) -> dict:
     windows |= {"elevation_deg": np.degrees(np.arcsin(np.clip(sin_el, -1, 1))), "range_km": rng_m / 1e3,
                 "range_rate_m_s": rate, "up_delay_rate": delays.up_rate, "down_delay_rate": delays.down_rate,
                 "sagnac_up_ns": sagnac_s(rg, rs) * 1e9}
-    return {k: windows[k] for k in COLUMNS}
+    table = {k: windows[k] for k in COLUMNS}
+    if plan.background_up_hz is not None:
+        table |= {"sun_elevation_deg": link.sky.sun_elevation_deg(link, mids),
+                  "background_up_hz": np.asarray(plan.background_up_hz, dtype=float),
+                  "background_down_hz": np.asarray(plan.background_down_hz, dtype=float)}
+    return table
 
 
 def simulate_pass(link: PassLink, settings: PassSettings, aos_s: float, los_s: float, station_name="",
@@ -658,7 +719,8 @@ def simulate_pass(link: PassLink, settings: PassSettings, aos_s: float, los_s: f
     rows = track_windows(plan, workers, progress)
     windows = window_table(plan, rows)
     kinematics = pass_kinematics(link, aos_s, los_s, plan.window_s)
-    return PassResult(station_name, aos_s, los_s, settings, windows, kinematics)
+    return PassResult(station_name, aos_s, los_s, settings, windows, kinematics,
+                      "paper" if link.sky is None else link.sky.model)
 
 
 def pass_kinematics(link: PassLink, aos_s: float, los_s: float, window_s: float) -> dict:
