@@ -166,9 +166,13 @@ def pass_command(
                                                        "the first; not with --tle or a scenario's tle)."),
     tle: Optional[Path] = path_option(None, help="TLE file (two element lines) instead of the scenario's orbits "
                                                  "(default: the scenario's tle, else its circular orbits)."),
-    date: Optional[str] = typer.Option(None, help="ISO 8601 UTC: the search start of a TLE pass (default: its "
-                                                  "epoch); for the scenario's orbits, the date of t = 0 (default: "
-                                                  f"{SCENARIO_EPOCH_UTC})."),
+    date: Optional[str] = typer.Option(None, help="ISO 8601 UTC: the search start of a TLE pass (default: [sky] "
+                                                  "start_utc, else its epoch); for the scenario's orbits, the date "
+                                                  "of t = 0 (default: [sky] start_utc, else "
+                                                  f"{SCENARIO_EPOCH_UTC}); the Sun's and the clouds' date under "
+                                                  "--sky."),
+    sky: Optional[str] = sky_option("other than paper, the pass is the next one above R_c at the sky's background "
+                                    "(and clear), every window with its backgrounds"),
     acquisition_ms: Optional[float] = typer.Option(None, help="Window length [ms] (default: the scenario's "
                                                               "acquisition.acquisition_s, else "
                                                               f"{_default_window_ms():g} ms)."),
@@ -220,7 +224,7 @@ def pass_command(
         raise InputError(f"seed = {seed} is not allowed; it must be an integer in [0, 2**64 - 1]")
     if max_windows is not None and not 1 <= max_windows <= MAX_WINDOWS:
         raise InputError(f"max_windows = {max_windows!r} is not allowed; it must be an integer in [1, {MAX_WINDOWS:,}]")
-    cfg = load_scenario(scenario)
+    cfg = load_scenario(scenario, {"sky": sky_overrides(sky)})
     lines = read_tle(tle) if tle is not None else None
     passes, start = run_pass_scenario(cfg, station, satellite, lines, date, acquisition_ms, modes, ephemeris_error_m,
                                       ephemeris_error_mm_s, estimator, seed, search_h, max_windows=max_windows,
@@ -249,6 +253,10 @@ def pass_command(
                f"rate {s0['peak_range_rate_m_s']:.0f} m/s")
     typer.echo(f"two-way asymmetry up to {s0['max_asymmetry_ns']:.1f} ns; range curvature over one window up to "
                f"{s0['max_curvature_residual_ns']:.3g} ns; satellite - ground clock rate {s0['relativistic_rate']:.3g}")
+    if "sky" in s0:
+        typer.echo(f"sky {s0['sky']}: the Sun at {s0['sun_elevation_min_deg']:.1f} to "
+                   f"{s0['sun_elevation_max_deg']:.1f} deg; mean background {s0['background_up_hz']:.3g} /s at the "
+                   f"satellite, {s0['background_down_hz']:.3g} /s at the station")
     for s in summaries:
         rms = "-" if s["rms_error_ps"] is None else f"{s['rms_error_ps']:.2f}"
         bias = "-" if s["bias_ps"] is None else f"{s['bias_ps']:+.2f}"

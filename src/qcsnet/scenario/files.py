@@ -94,7 +94,10 @@ def load_scenario(path: str | Path | None, overrides: dict | None = None) -> Net
     data = read_toml(path) if path is not None else {}
     for k, v in (overrides or {}).items():
         if isinstance(v, dict) and isinstance(data.get(k), dict):
-            data[k] = {**data[k], **v}  # a CLI flag changes one key of a table
+            base = data[k]
+            if k == "sky" and v.get("model", "weather") != "weather":  # --sky other than weather: no clouds
+                base = {key: value for key, value in base.items() if key not in _WEATHER_KEYS}
+            data[k] = {**base, **v}  # a CLI flag changes one key of a table
         elif v is not None:
             data[k] = v
             data.pop(_REPLACES.get(k), None)  # --stations FILE.csv replaces the file's stations list, and back
@@ -102,6 +105,7 @@ def load_scenario(path: str | Path | None, overrides: dict | None = None) -> Net
 
 
 _REPLACES = {"stations": "stations_csv", "stations_csv": "stations"}  # one station source at a time
+_WEATHER_KEYS = ("clear_fraction", "cloud_correlation_km", "weather_seeds")  # [sky] keys of the weather sky alone
 _TOML_ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
 
 

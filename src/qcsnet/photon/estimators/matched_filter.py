@@ -58,6 +58,7 @@ MIN_COINCIDENCES = 5  # ... and so is a peak whose +-3 sigma gate holds fewer co
 MAX_SHIFT_BINS = 10_000  # round-trip errors (one histogram bin each way) the joint search may scan
 LOG_P_SMALL = -30.0  # below this log p-value, 1 - (1 - p)^looks = looks * p to 1e-13 (computed in logs)
 MAX_WINDOW_PAIRS = 5_000_000  # pair lags enumerated at most; a wider window is narrowed by a coarse FFT first
+COARSE_FFT_BINS = 2**23  # bins of the coarse FFT's circular period (_coarse_window; ~200 MB of transforms)
 
 
 @dataclass
@@ -72,26 +73,39 @@ class WindowLags:
     trials_factor: float  # extra look-elsewhere factor from the coarse stage
 
 
-def _coarse_window(local_ps, remote_ps, lo, hi, n_bins=2**22):
-    """For a wide window: a coarse circular FFT locates the peak to one coarse bin."""
+def _coarse_window(local_ps, remote_ps, lo, hi, min_bin_ps=1.0, n_bins=COARSE_FFT_BINS):
+    """For a wide window: a coarse circular FFT locates the peak to one coarse bin.
+
+    The bins are at least ``min_bin_ps`` wide (the peak's spread: a narrower bin splits the
+    peak's counts) and ``n_bins`` of them make the circular period P, at least twice the
+    window. Every pair of the streams folds into some bin modulo P, so the background per
+    bin is n_local n_remote / n_bins: a period much longer than the window keeps it near the
+    window's own (a period of twice the window would fold a 0.25 s acquisition's every lag
+    onto it and bury the peak under a bright sky). A window beyond the circular lags' +-P/2
+    (a pass's lags sit at the light time, milliseconds) is correlated with the remote stamps
+    moved back by its centre."""
     span = hi - lo
-    bin_ps = max(1, int(math.ceil(2 * span / n_bins)))
-    c = circular_correlation(local_ps, remote_ps, bin_ps, n_bins)
-    k = wrap_lag_bins(np.arange(n_bins), n_bins) * bin_ps
+    bin_ps = max(1, int(math.ceil(2 * span / n_bins)), int(round(min_bin_ps)))
+    reach = (n_bins // 2) * bin_ps
+    shift = 0 if -reach <= lo - bin_ps and hi + bin_ps <= reach else int(round(0.5 * (lo + hi)))
+    c = circular_correlation(local_ps, remote_ps - shift if shift else remote_ps, bin_ps, n_bins)
+    k = wrap_lag_bins(np.arange(n_bins), n_bins) * bin_ps + shift
     idx = np.flatnonzero((k >= lo - bin_ps) & (k <= hi + bin_ps))
     centre = float(k[idx[np.argmax(c[idx])]])
-    return centre - 3 * bin_ps, centre + 3 * bin_ps, n_bins / (2 * span / bin_ps)
+    return centre - 3 * bin_ps, centre + 3 * bin_ps, idx.size / 6.0
 
 
-def window_lags(local_ps, remote_ps, lag_window_ps, acquisition_s=None, max_window_pairs=MAX_WINDOW_PAIRS):
-    """Stage 1: pair lags in the window (narrowed by a coarse FFT when too wide)."""
+def window_lags(local_ps, remote_ps, lag_window_ps, acquisition_s=None, max_window_pairs=MAX_WINDOW_PAIRS,
+                sigma_ps=1.0):
+    """Stage 1: pair lags in the window (narrowed by a coarse FFT, in bins of at least
+    ``sigma_ps``, the pair lag's spread [ps], when too wide)."""
     lo, hi = (float(x) for x in lag_window_ps)
     t0 = min(local_ps[0], remote_ps[0])  # differences in int64 first (exact), then float
     T = float(max(local_ps[-1], remote_ps[-1]) - t0) if acquisition_s is None else acquisition_s * 1e12
     density = local_ps.size * remote_ps.size / max(T, 1.0)
     factor = 1.0
     if density * (hi - lo) > max_window_pairs:
-        lo, hi, factor = _coarse_window(local_ps, remote_ps, lo, hi)
+        lo, hi, factor = _coarse_window(local_ps, remote_ps, lo, hi, sigma_ps)
     lags, rid = pair_lags(local_ps, remote_ps, int(math.floor(lo)), int(math.ceil(hi)))
     return WindowLags(lags, (remote_ps[rid] - t0).astype(float), lo, hi, density, factor)
 
@@ -281,10 +295,10 @@ def matched_filter(local_ps, remote_ps, *, resolution_ps=50, lag_window_ps=DEFAU
     _check_search(lag_window_ps, resolution_ps, jitter_fwhm_ps, max_drift, max_window_pairs,
                   (np.asarray(local_ps), np.asarray(remote_ps)))
     res = float(resolution_ps)
-    w = window_lags(local_ps, remote_ps, lag_window_ps, acquisition_s, max_window_pairs)
+    sigma = lag_sigma_ps(jitter_fwhm_ps, res)
+    w = window_lags(local_ps, remote_ps, lag_window_ps, acquisition_s, max_window_pairs, sigma)
     if w.lags_ps.size == 0:
         return LagEstimate(float("nan"), False, 0.0, 0.0, extra={"gate_counts": 0, "reason": "no pairs in window"})
-    sigma = lag_sigma_ps(jitter_fwhm_ps, res)
     duration = float(np.ptp(w.time_ps)) if w.time_ps.size > 1 else 0.0
     drifts = drift_grid(max_drift, duration, sigma)
     centre, y, _ = detect(w.lags_ps, w.time_ps, w.lo_ps, w.hi_ps, sigma, res, drifts, progress)
@@ -353,8 +367,8 @@ def matched_filter_two_way(alice_local, alice_remote, bob_local, bob_remote, *, 
     res = float(resolution_ps)
     sigma = lag_sigma_ps(jitter_fwhm_ps, res)
     gate = gate_half_width_ps(sigma, res)
-    ab = window_lags(alice_local, bob_remote, lag_window_ps, acquisition_s, max_window_pairs)
-    ba = window_lags(bob_local, alice_remote, lag_window_ps, acquisition_s, max_window_pairs)
+    ab = window_lags(alice_local, bob_remote, lag_window_ps, acquisition_s, max_window_pairs, sigma)
+    ba = window_lags(bob_local, alice_remote, lag_window_ps, acquisition_s, max_window_pairs, sigma)
     half = 0.5 * float(round_trip_ps)
     # offset candidates: delta + y t from each direction
     d_ab = ab.lags_ps - half
