@@ -1,6 +1,7 @@
 """The clouds (qcsnet.network.clouds): the two-state chain recovers its clear fraction and mean cloudy
 spell from long series within their statistical error; the weather sky's limits end to end; the
-shipped climatology (NOAA's percent of possible sunshine) as read and where it applies."""
+shipped NOAA climatology (percent of possible sunshine) as read; where it applies and the ITU-R map
+elsewhere: tests/network/test_cloud_climatology.py."""
 
 import json
 
@@ -113,15 +114,6 @@ def test_weather_without_clear_fraction_takes_the_climatology(tmp_path):
     cfg = load_scenario(None, {"stations": ["NYC", "ATL"], "sky": {"model": "weather"}})
     table = climatology_table()
     assert _sky_options(cfg)["clouds"].clear_fraction == [table["NYC"], table["ATL"]]
-
-
-@pytest.mark.parametrize("stations", ['["NYC", "LON"]', '["NYC", "ATL:10.0:10.0"]'])
-def test_weather_outside_the_climatology_is_one_line(stations, tmp_path, capsys):
-    f = tmp_path / "s.toml"
-    f.write_text(f'stations = {stations}\n[sky]\nmodel = "weather"\n')
-    assert main(["network", str(f), "--json"]) == 2
-    err = capsys.readouterr().err
-    assert "clear_fraction is needed for" in err and len(err.strip().splitlines()) == 1
 
 
 def test_chain_spells_are_exponential():

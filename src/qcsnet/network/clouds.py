@@ -4,10 +4,11 @@ An optical link through a cloud carries nothing, so under ``[sky] model = "weath
 link of a station is cut while its sky is cloudy (:func:`cloud_mask`). Each station has a clear
 fraction p (``clear_fraction``: one number, or 12 by calendar month, January first, of each
 sample's UTC date counted from ``[sky] start_utc``) and a mean cloudy spell T_c
-(``cloud_spell_h``). Without ``clear_fraction`` the stations take the shipped monthly table
-(:func:`climatology_clear_fractions`: 15 U.S. cities of ``data/cities.csv``, NOAA's percent of
-possible sunshine, a proxy for the chance of a cloud-free line of sight). Two processes
-(:class:`CloudModel`):
+(``cloud_spell_h``). Without ``clear_fraction`` the stations take the shipped climatology
+(:mod:`qcsnet.network.cloud_climatology`, :func:`climatology_clear_fractions`): NOAA's monthly
+percent of possible sunshine at the 15 U.S. cities of ``data/cities.csv`` it covers, and
+everywhere else ITU-R P.840-7's annual probability of cloud liquid water, p = 1 - P_clw/100 (an
+upper bound: cirrus is not counted). Two processes (:class:`CloudModel`):
 
 Independent stations (``cloud_correlation_km`` not given): a continuous-time two-state Markov
 chain, cloudy to clear at rate mu = 1/T_c, clear to cloudy at rate lambda = mu (1 - p)/p, so
@@ -55,6 +56,16 @@ import numpy as np
 from qcsnet.bounds import check_number
 from qcsnet.constants import EARTH_RADIUS_M
 from qcsnet.errors import InputError
+from qcsnet.network.cloud_climatology import (  # the climatology's names, importable from here too
+    CLIMATOLOGY_MATCH_DEG,
+    CLIMATOLOGY_SOURCES,
+    SOURCE_ITU,
+    SOURCE_NOAA,
+    clear_fraction_map,
+    climatology_clear_fractions,
+    climatology_table,
+    station_climatology,
+)
 
 MAX_CLOUD_SPELL_H = 10_000.0  # a mean cloudy spell of more than a year is not weather
 DEFAULT_CLOUD_SPELL_H = 24.0  # a day: within the "hours to days" of cloud spells (issue 18)
@@ -108,48 +119,6 @@ def monthly_clear_fractions(clear_fraction, n_stations: int) -> np.ndarray:
                          "number for all stations, or one per station (a number or 12 monthly numbers each)")
     return np.array([np.full(MONTHS, float(e)) if not isinstance(e, (list, tuple)) else np.asarray(e, float)
                      for e in clear_fraction])
-
-
-CLIMATOLOGY_MATCH_DEG = 0.05  # a station takes a city's climatology only at the city's catalogue place
-
-
-def climatology_table() -> dict:
-    """The shipped clear fractions by month (``data/clear_fraction.csv``): city code -> 12
-    fractions (January first). NOAA's Comparative Climatic Data "Sunshine - Average Percent of
-    Possible" of the city's station over its period of record, divided by 100 (see the file's
-    header: a daytime measure toward the Sun, used as the chance of a cloud-free line of sight)."""
-    import csv
-    from importlib import resources
-
-    text = resources.files("qcsnet.data").joinpath("clear_fraction.csv").read_text()
-    rows = csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))
-    months = ("jan", "feb", "mar", "apr", "may", "jun", "jul", "aug", "sep", "oct", "nov", "dec")
-    return {r["code"].upper(): [int(r[f"pct_{m}"]) / 100.0 for m in months] for r in rows}
-
-
-def climatology_clear_fractions(stations) -> list:
-    """Each station's 12 monthly clear fractions from the shipped table (:func:`climatology_table`),
-    for ``[sky] model = "weather"`` without ``clear_fraction``; a one-line InputError naming the
-    stations it does not cover (a catalogue city the table lacks, or a station not at a catalogue
-    city's place)."""
-    from qcsnet.network.stations import city_catalog
-
-    table, catalog = climatology_table(), city_catalog()
-    out, missing = [], []
-    for s in stations:
-        key = s.name.upper()
-        city = catalog.get(key)
-        if key in table and city is not None and abs(city.lat_deg - s.lat_deg) <= CLIMATOLOGY_MATCH_DEG and \
-                abs((city.lon_deg - s.lon_deg + 180.0) % 360.0 - 180.0) <= CLIMATOLOGY_MATCH_DEG:
-            out.append(table[key])
-        else:
-            missing.append(s.name)
-    if missing:
-        raise InputError(f"clear_fraction is needed for {', '.join(missing)}: the shipped climatology "
-                         f"(data/clear_fraction.csv, NOAA) covers only {', '.join(table)}, each at its catalogue "
-                         "place; give [sky] clear_fraction "
-                         "(in [0, 1], one for all stations or one per station, each one number or 12 monthly)")
-    return out
 
 
 def sample_months(t_s, start_utc=None) -> np.ndarray:
@@ -453,7 +422,8 @@ def cloud_mask(samples, clouds, stations=None, start_utc=None):
     return cloudy
 
 
-__all__ = ["CLIMATOLOGY_MATCH_DEG", "DEFAULT_CLOUD_SPELL_H", "MAX_CLOUD_CORRELATION_KM", "MAX_CLOUD_SPELL_H", "MONTHS",
-           "CloudModel", "as_cloud_model", "check_clouds", "climatology_clear_fractions", "climatology_table",
-           "cloud_mask", "cloudy_series", "correlated_cloudy_series", "gaussian_kernel", "kernel_width",
-           "lag_one_correlation", "latent_rho", "monthly_clear_fractions", "sample_months", "station_distances_m"]
+__all__ = ["CLIMATOLOGY_MATCH_DEG", "CLIMATOLOGY_SOURCES", "DEFAULT_CLOUD_SPELL_H", "MAX_CLOUD_CORRELATION_KM",
+           "MAX_CLOUD_SPELL_H", "MONTHS", "SOURCE_ITU", "SOURCE_NOAA", "CloudModel", "as_cloud_model", "check_clouds",
+           "clear_fraction_map", "climatology_clear_fractions", "climatology_table", "cloud_mask", "cloudy_series",
+           "correlated_cloudy_series", "gaussian_kernel", "kernel_width", "lag_one_correlation", "latent_rho",
+           "monthly_clear_fractions", "sample_months", "station_climatology", "station_distances_m"]
