@@ -5,8 +5,11 @@ The table gives, per U.S. station and calendar month, the time the sunshine reac
 as a percentage of the most possible from sunrise to sunset (NOAA's table notes). This script
 copies the rows of the stations of the cities in ``src/qcsnet/data/cities.csv`` that the table
 has (one station per city, named in :data:`STATIONS` by its WBAN number), with the values as
-printed (whole percent), into a CSV that :mod:`qcsnet.network.clouds` reads. Nothing is
-estimated: a city the table lacks is left out.
+printed (whole percent), into a CSV that :mod:`qcsnet.network.cloud_climatology` reads. Nothing is
+estimated: a city the table lacks is left out, and takes instead the annual clear fraction of
+ITU-R P.840-7's cloud-liquid-water map at its place (``src/qcsnet/data/clouds/itu_r_p840_pclw.npz``,
+written by its neighbour ``tools/make_clear_fraction_map.py``); NOAA's monthly values win where
+both cover a station.
 
 The table file is NOAA's (https://www.ncei.noaa.gov/products/land-based-station/comparative-climatic-data);
 a copy is at https://github.com/noaaccd/noaaccd.github.io/blob/master/pctpos18.dat (the one read
