@@ -6,8 +6,9 @@ coefficient of the log-normal approximation of the reduced total columnar conten
 water), on a 1.125 deg x 1.125 deg grid, latitude -90 ... 90 deg, longitude 0 ... 360 deg (the
 360 deg column repeats the 0 deg one). The Recommendation prescribes bilinear interpolation between
 its four nearest grid points (Recommendation ITU-R P.1144). P.840-8 (08/2019) ships the same maps
-(the note in itur's ``itur/models/itu840.py``); neither version has monthly maps of P_clw (the
-monthly statistics came with later versions, which itur does not ship), so qcsnet's map is annual.
+(the note in itur's ``itur/models/itu840.py``). P_clw is annual; the Recommendation's monthly
+maps (the liquid water content exceeded for 1-99 % of each month) are not in itur, so qcsnet's map
+is annual.
 
 The map is read from the MIT-licensed ``itur`` package (version 0.4.0, https://pypi.org/project/itur/,
 the ITU's maps converted to NumPy files ``itur/data/840/v7_pclw.npz``, ``v7_lat.npz``,

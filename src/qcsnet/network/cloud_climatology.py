@@ -13,21 +13,23 @@ ITU-R P.840 (``data/clouds/itu_r_p840_pclw.npz``; :func:`clear_fraction_map`), a
 else: Recommendation ITU-R P.840-7 (12/2017, "Attenuation due to clouds and fog"; P.840-8 (08/2019)
 ships the same maps) gives P_clw, the annual probability [%] of cloud liquid water on the vertical
 path (the "Pclw" coefficient of its log-normal model of the reduced total columnar content of cloud
-liquid water, derived from reanalysis data), on a 1.125 deg grid. The clear fraction is
-p = 1 - P_clw/100, the same in all 12 months (these versions have no monthly maps). Liquid water
-cloud blocks a near-infrared (810 nm) link: its optical depth is tau ~ 1.5 LWP / (rho_w r_e) (Stephens,
-J. Atmos. Sci. 35, 2123 (1978)), so a liquid water path LWP = 0.05 kg m^-2 with effective droplet
-radius r_e = 10 um and rho_w = 1000 kg m^-3 gives tau ~ 7.5, a direct-beam transmittance
-exp(-tau) ~ 5e-4 (-33 dB): any liquid-water cloud is optically thick here, so a sky with liquid
-water counts as cloudy. Ice clouds (cirrus) hold no liquid water and are not in P_clw, though
-they cut or dim an optical link too: in that respect 1 - P_clw/100 is an upper bound on the clear
-fraction (at the 15 NOAA cities it is 0.06 clearer than NOAA's sunshine on average). The other
-way: P_clw comes from reanalysis columns 1.125 deg (~125 km) wide, the chance of liquid water in a
-cell, so under broken cloud (trade cumulus, the humid tropics) a single line of sight is clear
-more often than the map says (Singapore 0.18, Bogota 0.06: likely too cloudy). The NOAA proxy's
-caveat stays (a daytime measure toward the Sun). P_clw is a fitted coefficient and passes 100 %
-at 82 of the 51,681 nodes (the wettest tropics, up to 127 %); there the clear fraction is 0
-(clipped to [0, 1]).
+liquid water, derived from reanalysis data), on a 1.125 deg grid. The clear fraction is p = 1 -
+P_clw/100, the same in all 12 months (P_clw is annual; the Recommendation's monthly maps of the
+liquid water content exceeded for 1-99 % of each month are not in itur, so not here). In P.840's
+log-normal model most of P_clw is thick cloud: the median reduced liquid water of a cloudy sample,
+exp(m), is 0.5 kg m^-2 at New York City (0.05 at Cairo). Liquid water cloud blocks a near-infrared
+(810 nm) link: its optical depth is tau ~ 1.5 LWP / (rho_w r_e) (Stephens, J. Atmos. Sci. 35, 2123
+(1978)), so a liquid water path LWP = 0.05 kg m^-2 with effective droplet radius r_e = 10 um and
+rho_w = 1000 kg m^-3 gives tau ~ 7.5, a direct-beam transmittance exp(-tau) ~ 5e-4 (-33 dB): any
+liquid-water cloud is optically thick here, so a sky with liquid water counts as cloudy. Ice clouds
+(cirrus) hold no liquid water and are not in P_clw, though they cut or dim an optical link too: in
+that respect 1 - P_clw/100 is an upper bound on the clear fraction (at the 15 NOAA cities it is
+0.06 clearer than NOAA's sunshine on average). The other way: P_clw comes from reanalysis columns
+1.125 deg (~125 km) wide, the chance of liquid water in a cell, so under broken cloud (trade
+cumulus, the humid tropics) a single line of sight is clear more often than the map says (Singapore
+0.18, Bogota 0.06: likely too cloudy). The NOAA proxy's caveat stays (a daytime measure toward the
+Sun). P_clw is a fitted coefficient and passes 100 % at 82 of the 51,681 nodes (the wettest
+tropics, up to 127 %); there the clear fraction is 0 (clipped to [0, 1]).
 
 Interpolation as P.840 prescribes: bilinear between the four nearest grid points
 (Recommendation ITU-R P.1144, "Guide to the application of the propagation methods of
