@@ -19,6 +19,7 @@ from qcsnet.cli.app import (
     scenario_overrides,
 )
 from qcsnet.errors import InputError
+from qcsnet.frames import parse_utc
 from qcsnet.output.animation import DEFAULT_DPI, DEFAULT_FPS, check_animation_size, ffmpeg_available
 from qcsnet.output.files import atomic_write_text, ensure_dir, output_set
 from qcsnet.scenario import to_toml
@@ -63,6 +64,13 @@ def animate(
     stations: Optional[str] = typer.Option(None, help="Stations: codes or NAME:LAT:LON, comma-separated; default "
                                            "NYC,LA,SEA,ATL."),
     j2: Optional[bool] = typer.Option(None, "--j2/--no-j2", help="Secular J2 drift of the orbits; default off."),
+    sky: Optional[str] = typer.Option(None, help="Sky: paper (dark counts only) | night | day-night (the Sun from "
+                                      "--date / [sky] start_utc: the night side shaded) | weather (and [sky] "
+                                      "clear_fraction clouds, [sky] seed's: cloudy stations ringed); default the "
+                                      "scenario's [sky] model, else paper."),
+    date: Optional[str] = typer.Option(None, help="ISO 8601 UTC date of t = 0; under a sky other than paper it "
+                                       "places the Sun and overrides [sky] start_utc; default [sky] start_utc, "
+                                       "else 2026-01-01T00:00Z."),
     out: Path = path_option(Path("animate"), help="Folder for animation.gif (and .mp4) and scenario.toml; "
                              "default ./animate."),
 ):
@@ -78,9 +86,15 @@ def animate(
                                    step_s=step_s, j2=j2)
     overrides |= {"altitude_km": _one(parse_floats(altitude_km, "altitude_km"), "altitude_km"),
                   "tau_s": _one(parse_auto(tau_s, "tau_s"), "tau_s"), "rc": _one(parse_rc(rc), "rc")}
+    if sky is not None:
+        overrides["sky"] = {"model": sky}
     cfg = load_scenario_with(scenario, overrides)
+    if date is not None:
+        parse_utc(date, "date")  # before the run: a bad date is one line
     folder = ensure_dir(out)
-    ds = network_map(cfg, frames)
+    ds = network_map(cfg, frames, date)
+    if date is not None and cfg.sky_model != "paper":  # the written scenario runs again under the same Sun
+        cfg = cfg.model_copy(update={"sky": cfg.sky.model_copy(update={"start_utc": ds.attrs["epoch_utc"]})})
     mp4 = ffmpeg_available()
     with output_set(folder, "animate") as staged:
         atomic_write_text(staged / "scenario.toml", to_toml(cfg))

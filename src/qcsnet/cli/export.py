@@ -31,7 +31,9 @@ def export(
     out: Optional[Path] = path_option(None, help="Folder to write into (required, no default; created if missing)."),
     format: Optional[str] = typer.Option(None, "--format",
                                          help=f"traces only: {' | '.join(TRACE_FORMATS)} (default csv)."),
-    date: Optional[str] = typer.Option(None, help="ISO 8601 UTC date of t = 0 (default 2026-01-01T00:00Z)."),
+    date: Optional[str] = typer.Option(None, help="ISO 8601 UTC date of t = 0; under a sky other than paper it "
+                                       "also places the Sun and overrides [sky] start_utc (default: [sky] "
+                                       "start_utc, else 2026-01-01T00:00Z)."),
     orbit_step_s: Optional[float] = typer.Option(
         None, help=f"czml and oem: time between orbit samples [s], 1 to 600 (default {DEFAULT_ORBIT_STEP_S:g})."),
     altitude_km: Optional[str] = typer.Option(None, help="Orbit altitude [km] (one: an export holds one "
@@ -56,6 +58,10 @@ def export(
     days: Optional[float] = typer.Option(None, help="Simulated span [days] (default 3)."),
     step_s: Optional[float] = typer.Option(None, help="Time step of the link samples [s] (default 10)."),
     j2: Optional[bool] = typer.Option(None, "--j2/--no-j2", help="Secular J2 drift of the orbits (default off)."),
+    sky: Optional[str] = typer.Option(None, help="Sky: paper (dark counts only) | night | day-night (the Sun from "
+                                      "--date / [sky] start_utc; adds sun_elevation_deg) | weather (and [sky] "
+                                      "clear_fraction clouds, [sky] seed's; adds cloudy) (default: the scenario's "
+                                      "[sky] model, else paper)."),
 ):
     """Write a scenario run for other tools: link traces (csv, netCDF, QuISP), CZML or CCSDS OEM."""
     if what not in EXPORTS:
@@ -74,7 +80,7 @@ def export(
     cfg = load_scenario_with(scenario, scenario_overrides(
         altitude_km=altitude_km, orbits=orbits, sats_per_orbit=sats_per_orbit, tilt_deg=tilt_deg, walker=walker,
         tau_s=tau_s, rc=rc, satellite_clock=satellite_clock, stations=stations, days=days, step_s=step_s, j2=j2,
-        rc_estimator=rc_estimator))
+        rc_estimator=rc_estimator) | ({"sky": {"model": sky}} if sky is not None else {}))
     out = ensure_dir(out)
     run = prepare_export(cfg, date)
     if what == "traces":

@@ -15,7 +15,13 @@ The document (``network.czml``; docs/exports.md):
 - ``sync/rc<R>/tau<T>``, with children ``sync/rc<R>/tau<T>/station<a>-station<b>``: a line
   between the two stations whose availability is the intervals where the first station's
   sync trace for the pair is non-zero (the figures' percent connected), one group per
-  (R_c, tau).
+  (R_c, tau);
+- under the weather sky, ``clouds``, with children ``clouds/station<g>``: a grey ring and the
+  label "cloudy" on the station while its sky is cloudy (its links cut).
+
+Under a sky other than the paper's (:mod:`qcsnet.exports.sky`) the links and pairs are judged
+as the network run judges them (R_c at the link's background) and the clock starts at the
+sky's date of t = 0; the paper's sky's document is unchanged.
 
 Intervals are sample and hold: a run of samples i..j covers [t_i, t_j + step_s), so their
 total length is the connected time the figures count. Ids use indices, not names (a
@@ -43,7 +49,7 @@ BUILD_FACTOR = 6.0  # memory while the document is built (pydantic models, lists
 INTERVAL_BYTES = 60  # an availability interval in the text
 PACKET_BYTES = 600  # a packet's fixed part in the text
 COLORS = {"satellite": [255, 215, 0, 255], "station": [0, 200, 255, 255], "link": [0, 255, 120, 200],
-          "sync": [255, 80, 200, 220]}
+          "sync": [255, 80, 200, 220], "cloudy": [160, 160, 160, 230]}
 
 
 def _iso(when: dt.datetime) -> str:
@@ -68,6 +74,9 @@ def _size(run) -> tuple[int, int]:
     pairs = G * (G - 1) // 2
     packets = 1 + S + G + len(run.rc_hz) * (1 + S * G + len(run.tau_s) * (1 + pairs))
     n = 0
+    if run.sky is not None and run.sky.cloudy is not None:
+        packets += 1 + G
+        n += sum(len(runs(c)[0]) for c in run.sky.cloudy)
     for rc in run.rc_hz:
         per_station = np.array([sum(len(runs(c)[0]) for c in run.connected(rc)[:, g]) for g in range(G)])
         n += int(per_station.sum()) + len(run.tau_s) * int(per_station.sum()) * max(0, G - 1)  # each in G-1 pairs
@@ -95,7 +104,7 @@ def czml_document(run, orbit_step_s: float = DEFAULT_ORBIT_STEP_S):
         PositionList,
         SolidColorMaterial,
     )
-    from czml3.types import TimeInterval
+    from czml3.types import Cartesian2Value, TimeInterval
 
     epoch = run.epoch.utc
     span = run.span_s
@@ -131,6 +140,20 @@ def czml_document(run, orbit_step_s: float = DEFAULT_ORBIT_STEP_S):
                               position=Position(cartographicDegrees=[st.lon_deg, st.lat_deg, st.altitude_m]),
                               point=Point(pixelSize=8, color=Color(rgba=COLORS["station"])),
                               label=Label(text=st.name)))
+    if run.sky is not None and run.sky.cloudy is not None:
+        packets.append(Packet(id="clouds", name=f"stations under cloud ([sky] seed {run.cfg.sky.seed})"))
+        for g, st in enumerate(run.stations):
+            spans = intervals(run.sky.cloudy[g], run.time_s, run.step_s)
+            if not spans:
+                continue
+            packets.append(Packet(
+                id=f"clouds/station{g}", parent="clouds", name=f"{st.name}: cloudy",
+                description=f"{st.name}: cloudy {100.0 * np.mean(run.sky.cloudy[g]):.1f}% of the time (links cut)",
+                availability=_availability(run, spans),
+                position=Position(cartographicDegrees=[st.lon_deg, st.lat_deg, st.altitude_m]),
+                point=Point(pixelSize=16, color=Color(rgba=[0, 0, 0, 0]), outlineColor=Color(rgba=COLORS["cloudy"]),
+                            outlineWidth=3),
+                label=Label(text="cloudy", show=True, pixelOffset=Cartesian2Value(values=[0, 16]))))
     for rc in run.rc_hz:
         group = f"links/rc{number_label(rc)}"
         packets.append(Packet(id=group, name=f"links above R_c = {rc:g} ebits/s"))

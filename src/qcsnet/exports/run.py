@@ -26,10 +26,11 @@ import numpy as np
 from qcsnet.bounds import check_number
 from qcsnet.budget import check_allocation
 from qcsnet.errors import InputError
+from qcsnet.exports.sky import SkySamples, sky_samples
 from qcsnet.frames import Epoch, eci_to_ecef
-from qcsnet.links import LinkSamples, as_cutoff
+from qcsnet.links import LinkSamples
 from qcsnet.network.metrics import runs
-from qcsnet.network.traces import connection_rates, hold_over_samples, sync_trace, time_grid_s
+from qcsnet.network.traces import hold_over_samples, time_grid_s
 from qcsnet.scenario import NetworkScenario, scenario_rc_hz, scenario_tau_s
 
 ORBIT_STEP_RANGE_S = (1.0, 600.0)  # sampling of the orbits in CZML and OEM [s]: 1 s to 10 min
@@ -58,6 +59,9 @@ class ExportRun:
         The date of t = 0.
     step_s : float
         The time step of the samples [s].
+    sky : SkySamples
+        The samples under the scenario's sky and the rule that judges a link
+        (:mod:`qcsnet.exports.sky`); ``samples`` is ``sky.samples``.
     """
 
     cfg: NetworkScenario
@@ -69,6 +73,7 @@ class ExportRun:
     tau_s: list
     epoch: Epoch
     step_s: float
+    sky: SkySamples | None = None
 
     @property
     def time_s(self) -> np.ndarray:
@@ -80,27 +85,32 @@ class ExportRun:
         """End of the last sample's step: the time the samples cover [s] (sample and hold)."""
         return float(self.time_s[-1]) + self.step_s
 
+    @property
+    def sky_model(self) -> str:
+        """The sky the samples are under (``[sky] model``)."""
+        return "paper" if self.sky is None else self.sky.model
+
+    def _sky(self) -> SkySamples:
+        return self.sky if self.sky is not None else SkySamples("paper", self.samples, self.epoch,
+                                                                background_hz=self.samples.background_up_hz)
+
+    def visible(self) -> np.ndarray:
+        """(S, G, T) True where the satellite is above the station's elevation mask (under a cloud too)."""
+        return self._sky().visible()
+
     def connected(self, rc_hz: float) -> np.ndarray:
-        """(S, G, T) True where the uplink passes the cut-off ``rc_hz`` [1/s]: the model's link
-        (the paper's connection: the uplink's detected-pair rate above R_c)."""
-        return self.samples.usable_uplink(as_cutoff(rc_hz))
+        """(S, G, T) True where the uplink passes the cut-off of ``rc_hz`` [1/s] at the link's
+        background: the model's link (the paper's connection: the uplink's detected-pair rate
+        above R_c; under another sky R_c follows the background, :mod:`qcsnet.exports.sky`)."""
+        return self._sky().connected(rc_hz)
 
     def synced(self, rc_hz: float, tau_s: float) -> dict:
         """Station-index pair (a, b) -> (T,) True where a's sync trace for the pair is non-zero
         (:func:`~qcsnet.network.traces.sync_trace`: the figures' percent connected of GS1 = a)."""
-        s = self.samples
+        sky = self._sky()
         window = hold_over_samples(tau_s, self.step_s)
-        up, bg = s.uplink_hz, s.background_up_hz
-
-        def station_bg(g):
-            return bg if np.ndim(bg) == 0 else np.broadcast_to(np.asarray(bg, dtype=float), s.shape)[:, g, :]
-
-        out = {}
-        for a in range(len(self.stations)):
-            for b in range(a + 1, len(self.stations)):
-                _, sat = sync_trace(up[:, a, :], up[:, b, :], rc_hz, window, station_bg(a), station_bg(b))
-                out[(a, b)] = sat >= 0
-        return out
+        return {(a, b): sky.sync_satellite(a, b, rc_hz, window) >= 0
+                for a in range(len(self.stations)) for b in range(a + 1, len(self.stations))}
 
     def orbit_times_s(self, orbit_step_s: float) -> np.ndarray:
         """Times of the orbit samples [s]: every ``orbit_step_s`` from 0, and the span's end."""
@@ -154,37 +164,37 @@ def intervals(mask, time_s, step_s: float) -> list[tuple[float, float]]:
 
 
 def prepare_export(cfg: NetworkScenario | None = None, date=None) -> ExportRun:
-    """Run a scenario for export: its one constellation's link samples with geometry.
+    """Run a scenario for export: its one constellation's link samples with geometry, under
+    its sky (:mod:`qcsnet.exports.sky`).
 
     Parameters
     ----------
     cfg : NetworkScenario, optional
         A validated scenario (default: the paper's).
     date : str or datetime, optional
-        ISO 8601 UTC date of t = 0 (default :data:`qcsnet.frames.SCENARIO_EPOCH_UTC`); it
-        labels the times and places the inertial frame, not the ground tracks.
+        ISO 8601 UTC date of t = 0 (default :data:`qcsnet.frames.SCENARIO_EPOCH_UTC`). Under
+        the paper's sky it labels the times and places the inertial frame, not the ground
+        tracks; under another it also places the Sun (it overrides ``[sky] start_utc``, which
+        the written ``scenario.toml`` then holds).
 
     Returns
     -------
     ExportRun
     """
     cfg = cfg if cfg is not None else NetworkScenario()
-    from qcsnet.scenario.runner import check_paper_sky
-
-    check_paper_sky(cfg, "qcsnet export")
     constellations = cfg.build_constellations()
     if len(constellations) != 1:
         raise InputError(f"altitude_km = {list(constellations)}: an export holds one constellation; give one "
                          "altitude (--altitude-km)")
-    epoch = Epoch.at(date)
     constellation = next(iter(constellations.values()))
     stations = cfg.build_stations()
     link = cfg.build_link()
     t = time_grid_s(cfg.days * 86400.0, cfg.step_s)
-    samples = connection_rates(constellation, stations, link, t, j2=cfg.j2, with_geometry=True,
-                               epoch_utc=epoch.utc.isoformat())
-    return ExportRun(cfg, samples, constellation, stations, link, scenario_rc_hz(cfg), scenario_tau_s(cfg), epoch,
-                     float(cfg.step_s))
+    sky = sky_samples(cfg, constellation, stations, link, t, date, with_geometry=True)
+    if sky.model != "paper" and date is not None:  # the written scenario runs again under the same Sun
+        cfg = cfg.model_copy(update={"sky": cfg.sky.model_copy(update={"start_utc": sky.start_utc})})
+    return ExportRun(cfg, sky.samples, constellation, stations, link, scenario_rc_hz(cfg), scenario_tau_s(cfg),
+                     sky.epoch, float(cfg.step_s), sky)
 
 
 def as_export_run(source, date=None) -> ExportRun:

@@ -30,6 +30,14 @@ significant digits, which read back to the same float32); losses are
 is the count rate at the receiving detector of each direction [1/s] (the satellite's for the
 uplink, the station's for the downlink); a link is above R_c when its uplink's detected-pair
 rate passes the cut-off (the paper's connection, :meth:`qcsnet.links.LinkSamples.usable_uplink`).
+
+Under a sky other than the paper's (``[sky] model``, :mod:`qcsnet.exports.sky`) the
+backgrounds are the sky's, ``above_rc_<R>`` is judged as the network run judges a link (R_c
+follows the brighter receiver's background, R the cut-off at the dark counts), and each row
+gains the station's sky (:data:`SKY_COLUMNS`): ``sun_elevation_deg`` where the Sun is
+modelled (``day-night``, ``weather``) and ``cloudy`` under ``weather``, whose cloudy samples
+keep their rows with both rates 0 (infinite loss) and, in the QuISP files, an atmosphere's
+transmittance of 0. The paper's sky's files are unchanged.
 """
 
 from __future__ import annotations
@@ -62,6 +70,12 @@ TRACE_COLUMNS = {
     "background_up_hz": ("1/s", "background count rate at the satellite's detector (the uplink's receiver)"),
     "background_down_hz": ("1/s", "background count rate at the station's detector (the downlink's receiver)"),
 }
+# name -> (unit, description): the station's sky, added under a sky other than the paper's (module docstring)
+SKY_COLUMNS = {
+    "sun_elevation_deg": ("deg", "elevation of the Sun's centre above the station's horizon (geometric, the "
+                                 "network level's sphere)"),
+    "cloudy": ("1", "1 while the station's sky is cloudy (its links cut: rates 0), else 0 ([sky] seed's clouds)"),
+}
 ABOVE_RC = "above_rc"  # + "_<R>" per cut-off rate in the CSV: 1 when the uplink passes R_c = R, else 0
 CSV_ROW_BYTES = 190  # a links.csv row without the station name and the above_rc columns (measured: 150-180)
 NETCDF_ROW_BYTES = 80  # a links.nc sample on disk, uncompressed, plus its strings
@@ -83,7 +97,7 @@ def trace_columns(run) -> dict:
         ``run.rc_hz``.
     """
     s = run.samples
-    sat, sta, ti = np.nonzero(s.visible())
+    sat, sta, ti = np.nonzero(run.visible())
     source = run.link.source_rate_hz
     up, down = s.uplink_hz[sat, sta, ti], s.downlink_hz[sat, sta, ti]
     plane = run.constellation.elements()[4]
@@ -103,8 +117,25 @@ def trace_columns(run) -> dict:
         "background_down_hz": np.broadcast_to(np.asarray(s.background_down_at((sat, sta, ti)), dtype=float),
                                               sat.shape),
     }
+    sky = run.sky
+    if sky is not None and sky.has_sun:
+        cols["sun_elevation_deg"] = sky.sun_elevation_deg[sta, ti].astype(np.float32)
+    if sky is not None and sky.cloudy is not None:
+        cols["cloudy"] = sky.cloudy[sta, ti].astype(np.int8)
     cols[ABOVE_RC] = np.stack([run.connected(rc)[sat, sta, ti] for rc in run.rc_hz], axis=-1)
     return cols
+
+
+def column_meta(cols) -> dict:
+    """Name -> (unit, description) of the written columns other than ``above_rc``."""
+    return {k: v for k, v in (TRACE_COLUMNS | SKY_COLUMNS).items() if k in cols}
+
+
+def _above_text(run, rc_hz: float) -> str:
+    if run.sky_model == "paper":
+        return f"1 when the uplink passes R_c = {rc_hz:g} ebits/s, else 0"
+    return (f"1 when the uplink passes R_c at the link's background (the brighter receiver's), R_c = {rc_hz:g} "
+            f"ebits/s at the dark counts {run.sky.dark_hz:g}/s, else 0")
 
 
 def rc_column(rc_hz: float) -> str:
@@ -115,10 +146,15 @@ def rc_column(rc_hz: float) -> str:
 def _meta(run) -> dict:
     import qcsnet
 
-    return {"qcsnet_version": qcsnet.__version__, "epoch_utc": run.epoch.utc.isoformat(), "step_s": run.step_s,
+    meta = {"qcsnet_version": qcsnet.__version__, "epoch_utc": run.epoch.utc.isoformat(), "step_s": run.step_s,
             "rc_ebits_s": [float(r) for r in run.rc_hz], "source_rate_hz": float(run.link.source_rate_hz),
             "elevation_mask_deg": float(run.link.elevation_mask_deg),
             "link_budget": {k: (v if isinstance(v, str) else float(v)) for k, v in run.link.attrs().items()}}
+    if run.sky_model != "paper":  # the paper's sky's files stay as they were
+        meta |= {"sky": run.sky_model, "dark_hz": float(run.sky.dark_hz)}
+        if run.sky_model == "weather":
+            meta["cloud_seed"] = int(run.cfg.sky.seed)
+    return meta
 
 
 def _csv_text(run, cols) -> str:
@@ -131,11 +167,10 @@ def _csv_text(run, cols) -> str:
     return pd.DataFrame(frame).to_csv(index=False, float_format="%.9g", lineterminator="\n")
 
 
-def _csv_meta(run) -> str:
-    columns = {k: {"unit": u, "description": d} for k, (u, d) in TRACE_COLUMNS.items()}
+def _csv_meta(run, cols) -> str:
+    columns = {k: {"unit": u, "description": d} for k, (u, d) in column_meta(cols).items()}
     for rc in run.rc_hz:
-        columns[rc_column(rc)] = {"unit": "1", "description": f"1 when the uplink passes R_c = {rc:g} ebits/s, "
-                                                              "else 0"}
+        columns[rc_column(rc)] = {"unit": "1", "description": _above_text(run, rc)}
     return json.dumps({"format": "qcsnet link traces 1", "file": "links.csv", "columns": columns,
                        "rows": "samples with the satellite above the station's elevation mask, ordered by "
                                "satellite, station, time"} | _meta(run), indent=1) + "\n"
@@ -146,14 +181,17 @@ def _netcdf_dataset(run, cols):
 
     epoch = run.epoch.utc.isoformat().replace("+00:00", "Z")
     data = {}
-    for k, (unit, desc) in TRACE_COLUMNS.items():
+    for k, (unit, desc) in column_meta(cols).items():
         if k in ("time_utc", "time_s"):
             continue
         values = cols[k].astype(str) if k == "station" else cols[k]
         attrs = {"long_name": desc} | ({"units": unit} if unit else {})
         data[k] = (("sample",), values, attrs)
+    above = ("1 when the uplink passes the cut-off rate R_c, else 0" if run.sky_model == "paper" else
+             "1 when the uplink passes the cut-off rate R_c at the link's background (the brighter receiver's; "
+             "rc_ebits_s: R_c at the dark counts), else 0")
     data[ABOVE_RC] = (("sample", "rc_ebits_s"), cols[ABOVE_RC].astype(np.int8),
-                      {"long_name": "1 when the uplink passes the cut-off rate R_c, else 0",
+                      {"long_name": above,
                        "flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "below_rc above_rc"})
     ds = xr.Dataset(data, coords={"time": (("sample",), np.asarray(cols["time_s"], dtype=float),
                                            {"units": f"seconds since {epoch}", "calendar": "standard",
@@ -164,6 +202,7 @@ def _netcdf_dataset(run, cols):
                      "qcsnet_version": meta["qcsnet_version"], "epoch_utc": meta["epoch_utc"],
                      "step_s": meta["step_s"], "source_rate_hz": meta["source_rate_hz"],
                      "elevation_mask_deg": meta["elevation_mask_deg"]})
+    ds.attrs.update({k: meta[k] for k in ("sky", "dark_hz", "cloud_seed") if k in meta})
     ds.attrs.update(meta["link_budget"])
     return ds
 
@@ -177,7 +216,7 @@ def quisp_passes(run):
         One per pass: ``satellite``, ``station`` (index), ``pass`` (from 0 per link) and
         ``index`` (the pass's time indices).
     """
-    vis = run.samples.visible()
+    vis = run.visible()
     out = []
     for s_ in range(vis.shape[0]):
         for g in range(vis.shape[1]):
@@ -203,6 +242,8 @@ def _quisp_files(run, staged) -> tuple[list, int]:
         rng = s.range_m[sat, g, i]
         el = s.elevation_deg[sat, g, i]
         t_atm = run.link.channel.transmittance(np.sin(np.radians(el.astype(float))))
+        if run.sky is not None and run.sky.cloudy is not None:  # a cloud carries nothing
+            t_atm = np.where(run.sky.cloudy[g, i], 0.0, t_atm)
         times = [repr(float(x)) for x in t]
         atomic_write_text(folder / f"{stem}_distance.csv", "".join(f"{a},{b:.9g}\n" for a, b in zip(times, rng,
                                                                                                      strict=True)))
@@ -265,7 +306,7 @@ def export_traces(source=None, out=None, format: str = "csv", date=None) -> Expo
             records = len(cols["time_s"])
             if format == "csv":
                 atomic_write_text(staged / "links.csv", _csv_text(run, cols))
-                atomic_write_text(staged / "links.json", _csv_meta(run))
+                atomic_write_text(staged / "links.json", _csv_meta(run, cols))
                 names = ["links.csv", "links.json"]
             else:
                 write_netcdf(_netcdf_dataset(run, cols), staged / "links.nc")

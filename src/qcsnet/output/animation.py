@@ -7,6 +7,12 @@ the Natural Earth coastlines of :mod:`qcsnet.output.coastlines`), and written fr
 frame with matplotlib's movie writers: a GIF with ``PillowWriter`` always, an MP4 with
 ``FFMpegWriter`` where ``ffmpeg`` is on PATH. The size of what the writers hold is checked
 against the memory budget before the first frame is drawn (:func:`check_animation_size`).
+
+Under a sky other than the paper's (the Dataset's ``sky`` attribute) each frame also shows
+the date and the sky; with the Sun (``sun_lat_deg``) the night side of the Earth is shaded
+from the subsolar point (:func:`night_alpha`: nothing where the Sun is up, a light shade from
+the terminator to astronomical twilight, the full shade beyond), and under ``weather`` the
+stations under cloud are ringed in grey. The paper's sky's frames are unchanged.
 """
 
 from __future__ import annotations
@@ -19,8 +25,9 @@ import numpy as np
 from qcsnet.bounds import check_number
 from qcsnet.budget import check_allocation
 
-__all__ = ["DEFAULT_DPI", "DEFAULT_FPS", "MAP_SIZE_IN", "animation_bytes", "check_animation_size", "draw_frame",
-           "ffmpeg_available", "frame_size_px", "new_map", "render_animation"]
+__all__ = ["DEFAULT_DPI", "DEFAULT_FPS", "MAP_SIZE_IN", "NIGHT_ALPHA", "NIGHT_GRID_DEG", "animation_bytes",
+           "check_animation_size", "draw_frame", "ffmpeg_available", "frame_size_px", "new_map", "night_alpha",
+           "night_grid", "render_animation", "sun_elevation_on_map"]
 
 MAP_SIZE_IN = (8.0, 4.6)  # figure width, height [inch]: the 2:1 world map, its title and legend
 DEFAULT_DPI = 72  # [dots per inch]: 576 x 332 pixels a frame
@@ -29,6 +36,50 @@ MAX_FPS = 50  # a GIF's frame delay is in hundredths of a second, and viewers sl
 DPI_RANGE = (20, 300)
 FRAME_BYTES_PER_PIXEL = 4  # a frame held by the writer (RGBA from savefig, RGB kept) plus its palette copy
 SYNC_COLOR, LINK_COLOR, SAT_COLOR = "#2ca02c", "#1f77b4", "#d62728"
+CLOUD_COLOR = "0.45"  # the ring on a station under cloud
+NIGHT_COLOR = (0.05, 0.05, 0.2)  # the night side's shade (RGB)
+NIGHT_ALPHA = 0.45  # its opacity beyond astronomical twilight; from the terminator to there, half of it
+NIGHT_GRID_DEG = 0.5  # cells of the night shade [deg]
+ASTRONOMICAL_TWILIGHT_DEG = -18.0  # the Sun's elevation where the night sky is reached
+
+
+def sun_elevation_on_map(sun_lat_deg: float, sun_lon_deg: float, lon_deg, lat_deg):
+    """The Sun's elevation [deg] at map points, from the subsolar point (the network level's sphere).
+
+    ``sin h = sin(lat) sin(lat_s) + cos(lat) cos(lat_s) cos(lon - lon_s)``: the angle between a
+    point's vertical and the Sun's direction, 90 deg minus the Sun's zenith angle.
+    """
+    la, lo = np.radians(np.asarray(lat_deg, dtype=float)), np.radians(np.asarray(lon_deg, dtype=float))
+    ls, os_ = np.radians(sun_lat_deg), np.radians(sun_lon_deg)
+    s = np.sin(la) * np.sin(ls) + np.cos(la) * np.cos(ls) * np.cos(lo - os_)
+    return np.degrees(np.arcsin(np.clip(s, -1.0, 1.0)))
+
+
+def night_alpha(sun_lat_deg: float, sun_lon_deg: float, lon_deg, lat_deg):
+    """Opacity of the night shade at map points: 0 where the Sun is up (elevation >= 0), from
+    ``NIGHT_ALPHA / 2`` at the terminator to ``NIGHT_ALPHA`` at astronomical twilight (-18 deg)
+    and beyond."""
+    h = sun_elevation_on_map(sun_lat_deg, sun_lon_deg, lon_deg, lat_deg)
+    depth = np.clip(h / ASTRONOMICAL_TWILIGHT_DEG, 0.0, 1.0)
+    return np.where(h < 0.0, NIGHT_ALPHA * (0.5 + 0.5 * depth), 0.0)
+
+
+def night_grid():
+    """Cell centres of the night shade: longitudes (W,) and latitudes (H,) [deg], south first."""
+    lon = np.arange(-180.0 + NIGHT_GRID_DEG / 2, 180.0, NIGHT_GRID_DEG)
+    lat = np.arange(-90.0 + NIGHT_GRID_DEG / 2, 90.0, NIGHT_GRID_DEG)
+    return lon, lat
+
+
+def _night_rgba(ds, i: int) -> np.ndarray:
+    """The night shade of frame ``i`` as an RGBA image (H, W, 4), row 0 the south."""
+    lon, lat = night_grid()
+    alpha = night_alpha(float(ds["sun_lat_deg"].values[i]), float(ds["sun_lon_deg"].values[i]), lon[None, :],
+                        lat[:, None])
+    rgba = np.empty(alpha.shape + (4,))
+    rgba[..., :3] = NIGHT_COLOR
+    rgba[..., 3] = alpha
+    return rgba
 
 
 def frame_size_px(dpi: float = DEFAULT_DPI) -> tuple[int, int]:
@@ -104,6 +155,14 @@ def new_map(ds, dpi: float = DEFAULT_DPI):
         "satellites": top.plot([], [], "o", color=SAT_COLOR, ms=4, zorder=6)[0],
         "title": top.text(*title, "", transform=top.transAxes, ha="center", va="baseline", fontsize=8),
     }
+    if "sky" in ds.attrs:
+        artists["clock"] = top.text(0.99, 0.015, "", transform=top.transAxes, ha="right", va="bottom", fontsize=6,
+                                    zorder=7, bbox={"facecolor": "white", "alpha": 0.8, "lw": 0, "pad": 1.5})
+    if "sun_lat_deg" in ds:
+        artists["night"] = top.imshow(_night_rgba(ds, 0), extent=(-180, 180, -90, 90), origin="lower",
+                                      interpolation="nearest", aspect="auto", zorder=1)
+    if "cloudy" in ds:
+        artists["cloudy"] = top.plot([], [], "o", mfc="none", mec=CLOUD_COLOR, mew=1.5, ms=9, zorder=5)[0]
     return fig, artists
 
 
@@ -130,11 +189,19 @@ def _draw_static_map(ds, ax) -> None:
     ax.tick_params(labelsize=7)
     ax.set_title(" ", fontsize=8)  # keeps the title's room in the layout; each frame writes its own
     tail_min = ds.attrs["tail_samples"] * ds.attrs["step_s"] / 60.0
-    ax.legend([Line2D([], [], color=SAT_COLOR, marker="o", lw=0.6, ms=4),
+    handles = [Line2D([], [], color=SAT_COLOR, marker="o", lw=0.6, ms=4),
                Line2D([], [], color=LINK_COLOR, lw=0.8), Line2D([], [], color=SYNC_COLOR, lw=2.0),
-               Line2D([], [], color="k", marker="^", lw=0, ms=4)],
-              [f"satellite, last {tail_min:.0f} min of ground track", "uplink above R_c", "pair in sync", "station"],
-              loc="lower left", fontsize=6, framealpha=0.85)
+               Line2D([], [], color="k", marker="^", lw=0, ms=4)]
+    labels = [f"satellite, last {tail_min:.0f} min of ground track", "uplink above R_c", "pair in sync", "station"]
+    if "sun_lat_deg" in ds:
+        from matplotlib.patches import Patch
+
+        handles.append(Patch(facecolor=NIGHT_COLOR, alpha=NIGHT_ALPHA, lw=0))
+        labels.append("night (Sun below the horizon; darker below -18 deg)")
+    if "cloudy" in ds:
+        handles.append(Line2D([], [], marker="o", mfc="none", mec=CLOUD_COLOR, mew=1.5, ms=7, lw=0))
+        labels.append("station under cloud (links cut)")
+    ax.legend(handles, labels, loc="lower left", fontsize=6, framealpha=0.85)
 
 
 def _broken(lon, lat):
@@ -174,6 +241,17 @@ def draw_frame(ds, artists, i: int) -> None:
     artists["title"].set_text(
         f"t = {t_h:6.2f} h   h = {at['altitude_km']:g} km, {at['satellites']} satellites, R_c = {at['rc_ebits_s']:g} "
         f"ebits/s, tau = {at['tau_s']:g} s: {int(on.sum())} of {on.size} pairs in sync, {sat.size} links up")
+    if "night" in artists:
+        artists["night"].set_data(_night_rgba(ds, i))
+    if "cloudy" in artists:
+        cloudy = ds["cloudy"].values[i]
+        artists["cloudy"].set_data(slon[cloudy], slat[cloudy])
+    if "clock" in artists:
+        when = np.datetime64(at["epoch_utc"].replace("Z", "")) + np.timedelta64(
+            int(round(float(ds["frame_time_s"].values[i]))), "s")
+        extra = f", {int(ds['cloudy'].values[i].sum())} of {ds.sizes['station']} stations under cloud" \
+            if "cloudy" in ds else ""
+        artists["clock"].set_text(f"{np.datetime_as_string(when, unit='m')} UTC, sky {at['sky']}{extra}")
 
 
 def render_animation(ds, gif_path, mp4_path=None, fps: float = DEFAULT_FPS, dpi: float = DEFAULT_DPI,

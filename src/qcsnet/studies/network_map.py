@@ -10,6 +10,11 @@ frame exactly when its sync trace is non-zero at that instant (GS1's trace, the 
 figures of merit report). Sub-satellite points are the satellites' Earth-fixed positions
 (:func:`qcsnet.network.geometry.satellite_eci`, :func:`qcsnet.frames.eci_to_ecef`) seen
 from the Earth's centre: geocentric latitude and longitude on the spherical Earth.
+
+Under a sky with the Sun (``day-night``, ``weather``) each frame also holds the subsolar point
+(:func:`qcsnet.network.sun.sun_ecef` in the same Earth-fixed frame, from the sky's date of
+t = 0, :func:`qcsnet.exports.sky.sky_start`), from which the map shades the night side, and
+the Sun's elevation at each station; under ``weather`` each station's cloudy flag.
 """
 
 from __future__ import annotations
@@ -24,11 +29,11 @@ from qcsnet.budget import check_allocation
 from qcsnet.errors import InputError
 from qcsnet.frames import eci_to_ecef
 from qcsnet.network.geometry import mean_motion_rad_s, satellite_eci
-from qcsnet.network.traces import connection_rates, hold_over_samples, sync_trace, time_grid_s
+from qcsnet.network.traces import hold_over_samples, time_grid_s
 from qcsnet.scenario import NetworkScenario, scenario_rc_hz, scenario_tau_s
 
 __all__ = ["DEFAULT_FRAMES", "MAX_FRAMES", "MAX_MAP_STATIONS", "TRACK_TAIL_ORBITS", "network_map",
-           "sub_satellite_points"]
+           "sub_satellite_points", "subsolar_point"]
 
 DEFAULT_FRAMES = 60  # frames of an animation when none are asked for (renders in seconds)
 MAX_FRAMES = 5_000  # frames of one animation at most
@@ -71,7 +76,30 @@ def sub_satellite_points(constellation, t_s, j2=False):
     return lat, lon
 
 
-def network_map(cfg: NetworkScenario | None = None, frames: int = DEFAULT_FRAMES):
+def subsolar_point(epoch, t_s):
+    """Geocentric latitude and longitude of the point with the Sun at its zenith [deg].
+
+    Parameters
+    ----------
+    epoch : qcsnet.frames.Epoch
+        The date of t = 0.
+    t_s : array_like, shape (T,)
+        Times since the epoch [s].
+
+    Returns
+    -------
+    lat_deg, lon_deg : ndarray, shape (T,)
+        The Sun's declination (of date) and the east longitude where it culminates, in
+        (-180, 180] [deg]: ``asin(z)`` and ``atan2(y, x)`` of
+        :func:`qcsnet.network.sun.sun_ecef`, the Sun of the link backgrounds.
+    """
+    from qcsnet.network.sun import sun_ecef
+
+    sun = sun_ecef(epoch, t_s)
+    return np.degrees(np.arcsin(np.clip(sun[:, 2], -1.0, 1.0))), np.degrees(np.arctan2(sun[:, 1], sun[:, 0]))
+
+
+def network_map(cfg: NetworkScenario | None = None, frames: int = DEFAULT_FRAMES, date=None):
     """The scenario's network sampled at ``frames`` instants spread evenly over its span.
 
     Parameters
@@ -84,6 +112,10 @@ def network_map(cfg: NetworkScenario | None = None, frames: int = DEFAULT_FRAMES
         Instants shown, in [2, MAX_FRAMES] and at most the time samples of the span
         (``days x 86400 / step_s + 1``): the first and last sample and evenly spaced ones
         between.
+    date : str or datetime, optional
+        ISO 8601 UTC date of t = 0 (:func:`qcsnet.exports.sky.sky_start`): under a sky other
+        than the paper's it places the Sun and overrides ``[sky] start_utc``; under the
+        paper's it only labels.
 
     Returns
     -------
@@ -101,6 +133,11 @@ def network_map(cfg: NetworkScenario | None = None, frames: int = DEFAULT_FRAMES
         - attributes ``altitude_km``, ``rc_ebits_s``, ``tau_s``, ``step_s``, ``span_s``,
           ``period_s`` (orbital period of the median orbit), ``tail_samples`` (ground-track
           samples drawn behind each satellite: ``TRACK_TAIL_ORBITS`` orbits).
+
+        Under a sky other than the paper's, also the attributes ``sky`` and ``epoch_utc``; with
+        the Sun, ``sun_lat_deg``, ``sun_lon_deg`` (frame): the subsolar point [deg]
+        (:func:`subsolar_point`), and ``sun_elevation_deg`` (frame, station) [deg]; under
+        ``weather``, ``cloudy`` (frame, station).
     """
     import xarray as xr
 
@@ -118,23 +155,20 @@ def network_map(cfg: NetworkScenario | None = None, frames: int = DEFAULT_FRAMES
         raise InputError(f"frames = {frames} is more than the {t.size:,} time samples of the span "
                          f"({cfg.days * 24:g} h every {cfg.step_s:g} s); give fewer frames, a longer span or a "
                          "shorter step_s")
-    from qcsnet.scenario.runner import check_paper_sky
+    from qcsnet.exports.sky import sky_samples
 
-    check_paper_sky(cfg, "qcsnet animate")
     rc_hz = scenario_rc_hz(cfg)[0]
     tau_s = scenario_tau_s(cfg)[0]
     hardware = cfg.build_link()
-    samples = connection_rates(constellation, stations, hardware, t, j2=cfg.j2)
+    sky = sky_samples(cfg, constellation, stations, hardware, t, date)
     lat, lon = sub_satellite_points(constellation, t, j2=cfg.j2)
     index = np.unique(np.round(np.linspace(0, t.size - 1, frames)).astype(int))
-    link = samples.usable_uplink(rc_hz)[:, :, index].transpose(2, 0, 1)  # (F, S, G)
+    link = sky.connected(rc_hz)[:, :, index].transpose(2, 0, 1)  # (F, S, G)
     pairs = list(itertools.combinations(range(len(stations)), 2))
     window = hold_over_samples(tau_s, cfg.step_s)
     sync_sat = np.full((index.size, len(pairs)), -1, dtype=np.int32)
     for k, (a, b) in enumerate(pairs):
-        _, sat = sync_trace(samples.uplink_hz[:, a, :], samples.uplink_hz[:, b, :], rc_hz, window,
-                            samples.background_up_hz, samples.background_up_hz)
-        sync_sat[:, k] = sat[index]
+        sync_sat[:, k] = sky.sync_satellite(a, b, rc_hz, window)[index]
     radius = float(np.median(constellation.elements()[0]))
     period_s = 2.0 * math.pi / float(mean_motion_rad_s(radius))
     ds = xr.Dataset(
@@ -163,4 +197,14 @@ def network_map(cfg: NetworkScenario | None = None, frames: int = DEFAULT_FRAMES
                     step_s=float(cfg.step_s), span_s=float(t[-1]), period_s=period_s,
                     tail_samples=int(max(1, round(TRACK_TAIL_ORBITS * period_s / cfg.step_s))),
                     satellites=int(constellation.n_satellites))
+    if sky.model != "paper":
+        ds.attrs.update(sky=sky.model, epoch_utc=sky.epoch.utc.isoformat().replace("+00:00", "Z"))
+    if sky.has_sun:
+        sun_lat, sun_lon = subsolar_point(sky.epoch, t[index])
+        ds["sun_lat_deg"] = ("frame", sun_lat, {"units": "deg", "long_name": "latitude of the subsolar point"})
+        ds["sun_lon_deg"] = ("frame", sun_lon, {"units": "deg", "long_name": "longitude of the subsolar point"})
+        ds["sun_elevation_deg"] = (("frame", "station"), sky.sun_elevation_deg[:, index].T,
+                                   {"units": "deg", "long_name": "the Sun's elevation at the station"})
+    if sky.cloudy is not None:
+        ds["cloudy"] = (("frame", "station"), sky.cloudy[:, index].T, {"long_name": "the station's sky is cloudy"})
     return ds
