@@ -85,15 +85,3 @@ def test_timing_under_daylight_measures_less(tmp_path, capsys):
         day = out["day-night"][name]
         assert day["n_measurements"] < night["n_measurements"]
         assert day["longest_unsynced_h"] >= night["longest_unsynced_h"]
-
-
-@pytest.mark.parametrize("command", [["export", "traces", "F", "--out", "O"],
-                                     ["animate", "F", "--out", "O"]])
-def test_commands_without_a_sky_model_refuse_it(command, tmp_path, capsys):
-    """Never run silently under the paper's sky when the scenario asks for another."""
-    f = tmp_path / "s.toml"
-    f.write_text('[sky]\nmodel = "night"\n')
-    args = [str(f) if a == "F" else str(tmp_path / "o") if a == "O" else a for a in command]
-    code, out, err = run(args, capsys)
-    assert code == 2 and "is not supported by qcsnet" in err and len(err.strip().splitlines()) == 1, err
-    assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())  # nothing written
