@@ -19,7 +19,7 @@ The document (``network.czml``; docs/exports.md):
 - under the weather sky, ``clouds``, with children ``clouds/station<g>``: a grey ring and the
   label "cloudy" on the station while its sky is cloudy (its links cut).
 
-Under a sky other than the paper's (:mod:`qcsnet.exports.sky`) the links and pairs are judged
+Under a sky other than the paper's (:mod:`qcsnet.scenario.sky_samples`) the links and pairs are judged
 as the network run judges them (R_c at the link's background) and the clock starts at the
 sky's date of t = 0; the paper's sky's document is unchanged.
 

@@ -26,12 +26,12 @@ import numpy as np
 from qcsnet.bounds import check_number
 from qcsnet.budget import check_allocation
 from qcsnet.errors import InputError
-from qcsnet.exports.sky import SkySamples, sky_samples
 from qcsnet.frames import Epoch, eci_to_ecef
 from qcsnet.links import LinkSamples
 from qcsnet.network.metrics import runs
 from qcsnet.network.traces import hold_over_samples, time_grid_s
 from qcsnet.scenario import NetworkScenario, scenario_rc_hz, scenario_tau_s
+from qcsnet.scenario.sky_samples import SkySamples, sky_samples
 
 ORBIT_STEP_RANGE_S = (1.0, 600.0)  # sampling of the orbits in CZML and OEM [s]: 1 s to 10 min
 DEFAULT_ORBIT_STEP_S = 60.0  # 1 min: Lagrange interpolation of degree 5-7 is then good to < 1 m in LEO
@@ -61,7 +61,7 @@ class ExportRun:
         The time step of the samples [s].
     sky : SkySamples
         The samples under the scenario's sky and the rule that judges a link
-        (:mod:`qcsnet.exports.sky`); ``samples`` is ``sky.samples``.
+        (:mod:`qcsnet.scenario.sky_samples`); ``samples`` is ``sky.samples``.
     """
 
     cfg: NetworkScenario
@@ -101,7 +101,7 @@ class ExportRun:
     def connected(self, rc_hz: float) -> np.ndarray:
         """(S, G, T) True where the uplink passes the cut-off of ``rc_hz`` [1/s] at the link's
         background: the model's link (the paper's connection: the uplink's detected-pair rate
-        above R_c; under another sky R_c follows the background, :mod:`qcsnet.exports.sky`)."""
+        above R_c; under another sky R_c follows the background, :mod:`qcsnet.scenario.sky_samples`)."""
         return self._sky().connected(rc_hz)
 
     def synced(self, rc_hz: float, tau_s: float) -> dict:
@@ -165,7 +165,7 @@ def intervals(mask, time_s, step_s: float) -> list[tuple[float, float]]:
 
 def prepare_export(cfg: NetworkScenario | None = None, date=None) -> ExportRun:
     """Run a scenario for export: its one constellation's link samples with geometry, under
-    its sky (:mod:`qcsnet.exports.sky`).
+    its sky (:mod:`qcsnet.scenario.sky_samples`).
 
     Parameters
     ----------

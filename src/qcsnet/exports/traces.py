@@ -31,7 +31,7 @@ is the count rate at the receiving detector of each direction [1/s] (the satelli
 uplink, the station's for the downlink); a link is above R_c when its uplink's detected-pair
 rate passes the cut-off (the paper's connection, :meth:`qcsnet.links.LinkSamples.usable_uplink`).
 
-Under a sky other than the paper's (``[sky] model``, :mod:`qcsnet.exports.sky`) the
+Under a sky other than the paper's (``[sky] model``, :mod:`qcsnet.scenario.sky_samples`) the
 backgrounds are the sky's, ``above_rc_<R>`` is judged as the network run judges a link (R_c
 follows the brighter receiver's background, R the cut-off at the dark counts), and each row
 gains the station's sky (:data:`SKY_COLUMNS`): ``sun_elevation_deg`` where the Sun is

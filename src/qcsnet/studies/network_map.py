@@ -13,7 +13,7 @@ from the Earth's centre: geocentric latitude and longitude on the spherical Eart
 
 Under a sky with the Sun (``day-night``, ``weather``) each frame also holds the subsolar point
 (:func:`qcsnet.network.sun.sun_ecef` in the same Earth-fixed frame, from the sky's date of
-t = 0, :func:`qcsnet.exports.sky.sky_start`), from which the map shades the night side, and
+t = 0, :func:`qcsnet.scenario.sky_samples.sky_start`), from which the map shades the night side, and
 the Sun's elevation at each station; under ``weather`` each station's cloudy flag.
 """
 
@@ -113,7 +113,7 @@ def network_map(cfg: NetworkScenario | None = None, frames: int = DEFAULT_FRAMES
         (``days x 86400 / step_s + 1``): the first and last sample and evenly spaced ones
         between.
     date : str or datetime, optional
-        ISO 8601 UTC date of t = 0 (:func:`qcsnet.exports.sky.sky_start`): under a sky other
+        ISO 8601 UTC date of t = 0 (:func:`qcsnet.scenario.sky_samples.sky_start`): under a sky other
         than the paper's it places the Sun and overrides ``[sky] start_utc``; under the
         paper's it only labels.
 
@@ -155,7 +155,7 @@ def network_map(cfg: NetworkScenario | None = None, frames: int = DEFAULT_FRAMES
         raise InputError(f"frames = {frames} is more than the {t.size:,} time samples of the span "
                          f"({cfg.days * 24:g} h every {cfg.step_s:g} s); give fewer frames, a longer span or a "
                          "shorter step_s")
-    from qcsnet.exports.sky import sky_samples
+    from qcsnet.scenario.sky_samples import sky_samples
 
     rc_hz = scenario_rc_hz(cfg)[0]
     tau_s = scenario_tau_s(cfg)[0]
