@@ -123,6 +123,13 @@ def test_weather_cloud_packets_and_rows(sky_case, tmp_path):
     doc = json.loads(czml_document(run, orbit_step_s=300.0).model_dump_json(exclude_none=True))
     ids = {p["id"] for p in doc}
     assert {f"clouds/station{g}" for g in range(len(run.stations)) if cloudy[g].any()} <= ids
+    import xarray as xr
+
+    export_traces(run, tmp_path / "nc", format="netcdf")
+    with xr.open_dataset(tmp_path / "nc" / "links.nc") as ds:
+        np.testing.assert_array_equal(ds["cloudy"].values, df["cloudy"].values)
+        np.testing.assert_allclose(ds["sun_elevation_deg"].values, df["sun_elevation_deg"].values, atol=1e-4)
+        assert ds.attrs["sky"] == "weather" and ds.attrs["cloud_seed"] == 3
 
 
 def test_day_kills_links_with_the_papers_receivers(sky_case):
@@ -220,3 +227,13 @@ def test_bad_sky_input_is_one_line_exit_2(command, args, text, tmp_path, capsys)
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and err.startswith("qcsnet: error: ") and text in err, err
     assert not out.exists() or not [p for p in out.iterdir() if not p.name.startswith(".qcsnet")]
+
+
+def test_the_skys_arrays_are_held_to_the_memory_budget(tmp_path, capsys):
+    """The sky's backgrounds and their judgement add arrays beside the rates: refused in one
+    line before any is allocated when they pass the budget (the paper's sky needs less)."""
+    argv = ["--max-memory", "48MiB", "export", "traces", "--days", "1", "--out", str(tmp_path / "o")]
+    assert main([*argv, "--sky", "day-night"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "the link samples under the day-night sky" in err, err
+    assert main(argv) == 0

@@ -6,6 +6,8 @@ sky's map carries nothing new."""
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from qcsnet.cli import main
 from qcsnet.exports import prepare_export
@@ -162,3 +164,21 @@ def test_cli_animate_under_weather(tmp_path, capsys):
 
     assert Image.open(out / "animation.gif").n_frames == 4
     assert 'start_utc = "2026-06-21T12:00:00Z"' in (out / "scenario.toml").read_text()
+
+
+@settings(max_examples=200, deadline=None)
+@given(slat=st.floats(-23.5, 23.5), slon=st.floats(-180, 180), lat=st.floats(-90, 90), lon=st.floats(-180, 180))
+def test_night_shade_is_the_far_hemisphere(slat, slon, lat, lon):
+    """The shade covers exactly the points more than 90 deg of arc from the subsolar point (the
+    unit vectors' dot product < 0), is never above NIGHT_ALPHA, and is at least half of it."""
+    from qcsnet.output.animation import NIGHT_ALPHA
+
+    def unit(la, lo):
+        la, lo = np.radians(la), np.radians(lo)
+        return np.array([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)])
+
+    dot = float(unit(slat, slon) @ unit(lat, lon))
+    a = float(night_alpha(slat, slon, lon, lat))
+    if abs(dot) > 1e-9:
+        assert (a > 0) == (dot < 0)
+    assert a == 0 or NIGHT_ALPHA / 2 <= a <= NIGHT_ALPHA

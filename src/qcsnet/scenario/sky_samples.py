@@ -32,9 +32,12 @@ import numpy as np
 
 from qcsnet.frames import Epoch
 from qcsnet.links import DEFAULT_DARK_HZ, BackgroundCutoff, LinkSamples, as_cutoff
-from qcsnet.network.traces import connection_rates, sync_trace
+from qcsnet.network.traces import check_connection_memory, connection_rates, sync_trace
 
-__all__ = ["SkySamples", "sky_samples", "sky_start"]
+__all__ = ["SKY_ARRAYS", "WEATHER_ARRAYS", "SkySamples", "sky_samples", "sky_start"]
+
+SKY_ARRAYS = 4  # (S, G, T) float32 arrays a sky adds: both receivers' backgrounds, their maximum, a judgement's copy
+WEATHER_ARRAYS = 3  # and under weather: the rates cut by the clouds (two) and the mask above the horizon (bytes)
 
 
 def sky_start(cfg, date=None) -> tuple[Epoch, str | None]:
@@ -156,6 +159,10 @@ def sky_samples(cfg, constellation, stations, link, t_s, date=None, with_geometr
     SkySamples
     """
     epoch, start = sky_start(cfg, date)
+    if cfg.sky_model != "paper":  # the sky's arrays beside the rates, checked before any is allocated
+        arrays = (4 if with_geometry else 2) + SKY_ARRAYS + (WEATHER_ARRAYS if cfg.sky_model == "weather" else 0)
+        check_connection_memory(constellation.n_satellites, len(stations), len(t_s), arrays,
+                                what=f"the link samples under the {cfg.sky_model} sky")
     samples = connection_rates(constellation, stations, link, t_s, j2=cfg.j2, with_geometry=with_geometry,
                                epoch_utc=epoch.utc.isoformat())
     if cfg.sky_model == "paper":
