@@ -79,6 +79,7 @@ SKY_COLUMNS = {
 ABOVE_RC = "above_rc"  # + "_<R>" per cut-off rate in the CSV: 1 when the uplink passes R_c = R, else 0
 CSV_ROW_BYTES = 190  # a links.csv row without the station name and the above_rc columns (measured: 150-180)
 NETCDF_ROW_BYTES = 80  # a links.nc sample on disk, uncompressed, plus its strings
+SKY_ROW_BYTES = {"sun_elevation_deg": 13, "cloudy": 2}  # each sky column in a CSV row (a 9-digit float, a flag)
 BUILD_FACTOR = 4.0  # memory while a file is built, per byte of the file (columns, frame, text)
 QUISP_LINE_BYTES = 2 * 34  # a line of each of the two QuISP files
 
@@ -290,10 +291,13 @@ def export_traces(source=None, out=None, format: str = "csv", date=None) -> Expo
     if out is None:
         raise InputError("out is required: the folder the traces are written to")
     run = as_export_run(source, date)
-    n = int(np.count_nonzero(run.samples.visible()))
+    n = int(np.count_nonzero(run.visible()))
     name_bytes = max((len(x.encode()) for x in run.samples.station), default=0)
-    disk = n * {"csv": CSV_ROW_BYTES + name_bytes + 2 * len(run.rc_hz), "netcdf": NETCDF_ROW_BYTES + name_bytes,
-                "quisp": QUISP_LINE_BYTES}[format]
+    sky = run.sky
+    sky_bytes = (SKY_ROW_BYTES["sun_elevation_deg"] if sky is not None and sky.has_sun else 0) \
+        + (SKY_ROW_BYTES["cloudy"] if sky is not None and sky.cloudy is not None else 0)
+    disk = n * {"csv": CSV_ROW_BYTES + name_bytes + 2 * len(run.rc_hz) + sky_bytes,
+                "netcdf": NETCDF_ROW_BYTES + name_bytes + sky_bytes, "quisp": QUISP_LINE_BYTES}[format]
     check_export_size(out, f"the {format} link traces ({n:,} samples)", disk * BUILD_FACTOR, disk)
     from qcsnet.scenario import to_toml
 
