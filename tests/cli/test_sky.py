@@ -61,13 +61,12 @@ def test_bad_sky_inputs_one_line_exit_2(toml, needle, tmp_path, capsys):
     assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
 
-def test_bad_sky_option_and_pass_refuses_an_unmodelled_sky(tmp_path, capsys):
-    code, _, err = run(["network", "--sky", "weather", "--stations", "NYC,LON", "--days", "0.1"], capsys)
-    assert code == 2 and "clear_fraction is needed for LON" in err and len(err.strip().splitlines()) == 1
-    f = tmp_path / "s.toml"
-    f.write_text('[sky]\nmodel = "day-night"\n')
-    code, _, err = run(["pass", str(f), "--json"], capsys)
-    assert code == 2 and "not supported by qcsnet pass" in err and len(err.strip().splitlines()) == 1
+def test_weather_covers_every_station_and_bad_sky_option_is_one_line(capsys):
+    """London is not in NOAA's table: it takes the ITU-R P.840 map's clear fraction and runs."""
+    code, out, err = run(["network", "--sky", "weather", "--stations", "NYC,LON", "--days", "0.1", "--json"], capsys)
+    assert code == 0, err and json.loads(out)
+    code, _, err = run(["network", "--sky", "cloudy", "--days", "0.1"], capsys)
+    assert code == 2 and "cloudy" in err and len(err.strip().splitlines()) == 1
 
 
 def test_timing_under_daylight_measures_less(tmp_path, capsys):

@@ -179,14 +179,6 @@ def _sky_options(cfg: NetworkScenario) -> dict:
     return out
 
 
-def check_paper_sky(cfg: NetworkScenario, command: str) -> None:
-    """A one-line InputError unless the scenario's sky is the paper's (for the commands that do
-    not yet model another)."""
-    if cfg.sky_model != "paper":
-        raise InputError(f"sky = {cfg.sky_model!r} is not supported by {command} yet; it runs under the paper's sky "
-                         "(give sky paper, or leave the [sky] table out)")
-
-
 DEFAULT_SATELLITE_CLOCK = "csac"  # the paper's on-board clock, when a scenario names none
 PASS_SEARCH_H = 24.0  # how far ahead a pass is searched [h]
 
