@@ -148,13 +148,6 @@ def test_seed_range_end_is_refused(tmp_path, capsys):
     assert code == 2 and "weather_seeds" in err and len(err.strip().splitlines()) == 1
 
 
-def test_timing_refuses_several_weather_seeds(tmp_path, capsys):
-    g = tmp_path / "x.toml"
-    g.write_text('stations = ["NYC", "ATL"]\n[sky]\nmodel = "weather"\nclear_fraction = 0.5\nweather_seeds = 3\n')
-    code, _, err = _run(["timing", str(g)], capsys)
-    assert code == 2 and "weather_seeds = 3 is not supported by timing" in err
-
-
 def test_run_network_weather_seeds_keyword_matches_scenario():
     cfg = load_scenario(None, BASE | {"sky": SKY | {"weather_seeds": 2}})
     direct = run_network(cfg.build_constellations(), cfg.build_stations(), cfg.build_link(), rc_hz=cfg.rc,

@@ -94,6 +94,11 @@ def timing(
                                                   "scenario's timing.seed, else 0)."),
     sky: Optional[str] = sky_option(),
     date: Optional[str] = date_option(),
+    weather_seeds: Optional[int] = typer.Option(None, help="With --sky weather: cloud draws (seeds [sky] seed, "
+                                                "seed+1, ...; the clocks keep --seed) each station's figures are "
+                                                "the mean of, with their spread (--json adds <figure>_seeds_std, "
+                                                "_seeds_min, _seeds_max; N time-error runs) (default: the "
+                                                "scenario's [sky] weather_seeds, else 1)."),
     filter_method: Optional[str] = typer.Option(None, "--filter", help="Clock filter: dense (every clock in one "
                                                 "Kalman filter) | schmidt (a backbone of the satellites and "
                                                 "--backbone-stations stations, the others leaves; scales to "
@@ -125,9 +130,10 @@ def timing(
              if v is not None}
     overrides = {"days": days, "satellite_clock": satellite_clock, "timing": table or None,
                  "acquisition": {"precision_ns": precision_ns} if precision_ns is not None else None,
-                 "sky": sky_overrides(sky, date)}
+                 "sky": sky_overrides(sky, date, weather_seeds)}
     cfg = load_scenario(scenario, overrides)
     result = run_timing_scenario(cfg, progress=True)
+    seeds = result.weather_rows  # the weather sky over N > 1 cloud seeds: each station's mean and spread
     if out is not None:
         from qcsnet.output.files import check_unique, file_label
 
@@ -138,24 +144,42 @@ def timing(
             write_netcdf(ds, staged / "timing.nc")
             for s in result.stations:
                 save_plot(staged / pngs[s.station], plot_time_error, ds, station=s.station)
+            if seeds:
+                from qcsnet.output.files import atomic_write_text, rows_to_csv
+
+                flat = [{k: v for k, v in r.items() if not isinstance(v, dict)} for r in seeds]
+                atomic_write_text(staged / "timing_weather_seeds.csv", rows_to_csv(flat))
     clocks = {"reference": result.reference, "ground_clock": result.ground_clock.name,
               "satellite_clock": result.satellite_clock.name, "precision_ns": result.precision_ns}
     if as_json:
-        echo_json([{**s.as_dict(), **clocks} for s in result.stations])
+        echo_json([{**r, **clocks} for r in seeds] if seeds else [{**s.as_dict(), **clocks} for s in result.stations])
         return
     typer.echo(f"reference {printable(result.reference)}; ground clocks {printable(result.ground_clock.name)}, "
                f"satellite clocks {printable(result.satellite_clock.name)}; precision {result.precision_ns:g} ns")
     if result.filter_method != "dense" or result.visibility != "dense":
         typer.echo(f"filter {result.filter_method} ({len(result.backbone)} stations in the backbone); "
                    f"link samples {result.visibility}")
-    typer.echo(f"{'station':<10} {'% within':>9} {'rms ns':>8} {'p95 ns':>8} {'max ns':>8} {'filter ns':>10} "
-               f"{'unsynced h':>11}")
-    for s in result.stations:
-        typer.echo(f"{printable(s.station):<10} {s.percent_within_precision:>9.1f} {s.te_rms_ns:>8.3f} "
-                   f"{s.te_p95_ns:>8.3f} {s.te_max_ns:>8.3f} {s.filter_sigma_rms_ns:>10.3f} "
-                   f"{s.longest_unsynced_h:>11.1f}")
+    if seeds:
+        typer.echo(f"sky weather: mean (min-max) over {seeds[0]['weather_seeds']} cloud seeds ([sky] seed onward; "
+                   "the clocks keep the timing seed)")
+        typer.echo(f"{'station':<10} {'% within':>15} {'rms ns':>21} {'unsynced h':>17}")
+        for r in seeds:
+            typer.echo(f"{printable(r['station']):<10} {_spread(r, 'percent_within_precision', '.1f'):>15} "
+                       f"{_spread(r, 'te_rms_ns', '.3f'):>21} {_spread(r, 'longest_unsynced_h', '.1f'):>17}")
+    else:
+        typer.echo(f"{'station':<10} {'% within':>9} {'rms ns':>8} {'p95 ns':>8} {'max ns':>8} {'filter ns':>10} "
+                   f"{'unsynced h':>11}")
+        for s in result.stations:
+            typer.echo(f"{printable(s.station):<10} {s.percent_within_precision:>9.1f} {s.te_rms_ns:>8.3f} "
+                       f"{s.te_p95_ns:>8.3f} {s.te_max_ns:>8.3f} {s.filter_sigma_rms_ns:>10.3f} "
+                       f"{s.longest_unsynced_h:>11.1f}")
     if out is not None:
         typer.echo(f"wrote {printable(Path(out) / 'timing.nc')}")
+
+
+def _spread(row: dict, figure: str, fmt: str) -> str:
+    """A station's figure over the weather seeds: its mean (min-max)."""
+    return (f"{row[figure]:{fmt}} ({row[figure + '_seeds_min']:{fmt}}-{row[figure + '_seeds_max']:{fmt}})")
 
 
 @app.command("pass")

@@ -89,18 +89,28 @@ def run_timing_scenario(cfg: NetworkScenario, satellite_clock: str | None = None
 
     check_timing_scenario(cfg)
     check_runs_circular_orbits(cfg, "timing")
-    if cfg.sky is not None and cfg.sky.weather_seeds != 1:  # one seed's clouds: no Monte Carlo here yet
-        raise InputError(f"weather_seeds = {cfg.sky.weather_seeds} is not supported by timing yet; it runs one "
-                         "seed of clouds ([sky] seed): leave weather_seeds out, or give 1")
     constellations = cfg.build_constellations()
     sat = satellite_clock or cfg.satellite_clock or DEFAULT_SATELLITE_CLOCK
     a, tm = cfg.acquisition, cfg.timing
-    return run_timing(next(iter(constellations.values())), cfg.build_stations(), cfg.build_link(),
-                      cfg.build_acquisition(), load_clock(tm.ground_clock), load_clock(sat), reference=tm.reference,
-                      duration_s=cfg.days * 86400.0, step_s=cfg.step_s, precision_ns=a.precision_ns,
-                      warmup_s=tm.warmup_days * 86400.0, seed=tm.seed, j2=cfg.j2, progress=progress,
-                      filter=tm.filter, backbone_stations=tm.backbone_stations, visibility=tm.visibility,
-                      **{k: v for k, v in _sky_options(cfg).items() if k != "dark_hz"})
+    sky = {k: v for k, v in _sky_options(cfg).items() if k != "dark_hz"}
+
+    def one(options):
+        return run_timing(next(iter(constellations.values())), cfg.build_stations(), cfg.build_link(),
+                          cfg.build_acquisition(), load_clock(tm.ground_clock), load_clock(sat),
+                          reference=tm.reference, duration_s=cfg.days * 86400.0, step_s=cfg.step_s,
+                          precision_ns=a.precision_ns, warmup_s=tm.warmup_days * 86400.0, seed=tm.seed, j2=cfg.j2,
+                          progress=progress, filter=tm.filter, backbone_stations=tm.backbone_stations,
+                          visibility=tm.visibility, **options)
+
+    n_seeds = cfg.sky.weather_seeds if cfg.sky_model == "weather" else 1
+    if n_seeds == 1:
+        return one(sky)
+    from dataclasses import replace
+
+    from qcsnet.timing.weather_seeds import weather_seed_rows
+
+    results = [one({**sky, "clouds": replace(sky["clouds"], seed=sky["clouds"].seed + k)}) for k in range(n_seeds)]
+    return replace(results[0], weather_rows=weather_seed_rows(results))
 
 
 def run_scenario(cfg: NetworkScenario | None = None, keep_traces: bool = False,

@@ -192,6 +192,10 @@ class TimingResult:
         ("dense" or "culled").
     backbone : tuple of str
         The stations in the filter's backbone (every station with the dense filter).
+    weather_rows : list of dict, optional
+        Under the weather sky over N > 1 cloud seeds: each station's mean figures and their
+        spread (:func:`qcsnet.timing.weather_seeds.weather_seed_rows`); the series above are
+        the first seed's. None otherwise.
     """
 
     stations: list
@@ -206,6 +210,7 @@ class TimingResult:
     filter_method: str = "dense"
     visibility: str = "dense"
     backbone: tuple = ()
+    weather_rows: list | None = None
 
     def to_dataset(self):
         """The time-error series as an xarray Dataset (station, time), with MTIE and TDEV
