@@ -115,3 +115,20 @@ def test_traces_cli_takes_a_sky_and_reports_day_and_night(tmp_path, capsys):
     assert main(["traces", "--sky", "cloudy", "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err
     assert "cloudy" in err and err.count("\n") == 1
+
+
+def test_station_clouds_are_the_network_runs_with_climatology_and_correlation():
+    """The studies' clouds (station_cloudy) are the network run's for any cloud model: with the
+    shipped climatology (no clear_fraction) and correlated stations, every sample a study calls
+    cloudy has no link in the network's kept traces, and every sample with a link is clear."""
+
+    from qcsnet.scenario import load_scenario, run_scenario
+    from qcsnet.studies.station_sky import station_cloudy
+
+    cfg = load_scenario(None, {"days": 1.0, "sky": {"model": "weather", "cloud_correlation_km": 800.0, "seed": 4}})
+    ds = next(iter(run_scenario(cfg, keep_traces=True).traces.values()))
+    names = [s.name for s in cfg.build_stations()]
+    cloudy = station_cloudy(cfg, names, ds["time"].values)
+    linked = (ds["uplink_hz"].values > 0).any(axis=0)  # (station, time)
+    assert cloudy.any() and linked.any()
+    assert not (cloudy & linked).any()

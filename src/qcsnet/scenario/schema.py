@@ -305,7 +305,7 @@ class SkyConfig(_Model):
                     raise ValueError(f'{key} is not allowed with model = "{self.model}"; clouds are the '
                                      f'"weather" sky\'s (give model = "weather", or leave {key} out)')
             return self
-        try:  # clear_fraction None: the shipped climatology, checked against the stations at the run
+        try:  # clear_fraction None: the shipped climatology, which covers every place
             if self.clear_fraction is not None:
                 check_clouds(self.clear_fraction, self.cloud_spell_h, self.cloud_correlation_km)
             check_clouds(0.5, self.cloud_spell_h, self.cloud_correlation_km)

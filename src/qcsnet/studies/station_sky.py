@@ -7,7 +7,8 @@ does (:func:`qcsnet.network.sky.samples_under_sky`): the backgrounds of both rec
 link judged at the brighter one's with the cut-off that follows the background
 (:class:`qcsnet.links.BackgroundCutoff` at the detectors' dark counts), and, under
 ``"weather"``, the clouds of the scenario's stations drawn for *all* of its stations with the
-scenario's seed (:func:`qcsnet.network.clouds.cloudy_series`) so that a station's clouds are
+scenario's seed (:class:`qcsnet.network.clouds.CloudModel`, as the network run draws them:
+monthly, correlated or from the climatology) so that a station's clouds are
 the ones ``qcsnet network`` gives it, whichever stations a study shows.
 
 Day and night follow ``qcsnet network --sky``: a station's day is its Sun above
@@ -56,11 +57,11 @@ def station_cloudy(cfg, names, t_s) -> np.ndarray:
     """Cloudy (True) at each of the stations ``names`` of scenario ``cfg`` and time, shape (G, T):
     the ``"weather"`` sky's clouds drawn for all of the scenario's stations (its seed), the
     rows of ``names`` taken."""
-    from qcsnet.network.clouds import cloudy_series
+    from qcsnet.scenario.runner import _sky_options
 
-    every = [s.name for s in cfg.build_stations()]
-    p = np.broadcast_to(np.asarray(cfg.sky.clear_fraction, dtype=float), (len(every),))
-    cloudy = cloudy_series(p, cfg.sky.cloud_spell_h, t_s, np.random.default_rng(cfg.sky.seed))
+    stations = cfg.build_stations()
+    every = [s.name for s in stations]
+    cloudy = _sky_options(cfg)["clouds"].cloudy(stations, t_s, cfg.sky.start_utc)  # the network run's model
     return cloudy[[every.index(n) for n in names]]
 
 
