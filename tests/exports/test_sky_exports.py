@@ -215,7 +215,7 @@ BAD = [
     (["--sky", "weather", "--date", "2060-01-01"], "date = '2060-01-01T00:00:00+00:00' is not allowed; the Sun's "
                                                     "position"),
     (["--sky", "foggy"], "sky"),
-    (["--sky", "weather", "--stations", "NYC,XQ:10:10"], "clear_fraction"),
+    (["--sky", "weather", "--date", "2026-01-01", "--stations", "NYC,XQ:95:10"], "lat"),
 ]
 
 
